@@ -1,0 +1,95 @@
+cmake_minimum_required(VERSION 3.25)
+project(bihrt VERSION 0.1.0 DESCRIPTION "Ray tracing keyframe-animated meshes with BIHs" LANGUAGES CXX)
+
+include(GNUInstallDirs)
+include(CMakeDependentOption)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_package(embree 3 QUIET)
+
+option(BIHRT_BUILD_APPS "Build the bihrt command-line tool" ${PROJECT_IS_TOP_LEVEL})
+option(BIHRT_BUILD_TESTS "Build the GoogleTest suite (run by ctest)" ${PROJECT_IS_TOP_LEVEL})
+option(BIHRT_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(BIHRT_NATIVE "Compile for this machine's CPU (-march=native); off: portable x86-64" OFF)
+option(BIHRT_WITH_EMBREE "Build the Intel Embree comparison backend" ${embree_FOUND})
+if(DEFINED ENV{CI})
+  set(bihrt_werror_default ON)
+else()
+  set(bihrt_werror_default OFF)
+endif()
+option(BIHRT_WARNINGS_AS_ERRORS "Treat compiler warnings as errors (on by default under CI)"
+       ${bihrt_werror_default})
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(PROJECT_IS_TOP_LEVEL)
+  set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endif()
+
+find_package(Threads REQUIRED)
+find_package(TBB REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+
+# Warnings and machine flags are interface targets so that every target opts in the same way.
+add_library(bihrt_warnings INTERFACE)
+target_compile_options(bihrt_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                       -Wno-sign-conversion $<$<BOOL:${BIHRT_WARNINGS_AS_ERRORS}>:-Werror>)
+add_library(bihrt_machine INTERFACE)
+if(BIHRT_NATIVE)
+  target_compile_options(bihrt_machine INTERFACE -march=native)
+endif()
+
+# The library: everything under src/ except optional components with their own target.
+file(GLOB_RECURSE bihrt_sources CONFIGURE_DEPENDS src/*.cpp)
+list(FILTER bihrt_sources EXCLUDE REGEX "/src/embree/")
+add_library(bihrt STATIC ${bihrt_sources})
+add_library(bihrt::bihrt ALIAS bihrt)
+target_include_directories(bihrt PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                                        $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(bihrt PUBLIC Threads::Threads TBB::tbb
+                            PRIVATE $<BUILD_INTERFACE:bihrt_warnings> $<BUILD_INTERFACE:bihrt_machine>
+                                    $<BUILD_INTERFACE:PkgConfig::STB>)
+# The watertight triangle test (watertight.hpp, inline in every consumer) is only watertight
+# if a*b - c*d is rounded the same way on both triangles of an edge; a fused multiply-add
+# breaks that symmetry and lets rays slip through shared edges. Hence no contraction, anywhere.
+target_compile_options(bihrt PUBLIC -ffp-contract=off)
+set_target_properties(bihrt PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+if(BIHRT_WITH_EMBREE)
+  find_package(embree 3 REQUIRED)
+  file(GLOB bihrt_embree_sources CONFIGURE_DEPENDS src/embree/*.cpp)
+  add_library(bihrt_embree STATIC ${bihrt_embree_sources})
+  add_library(bihrt::embree ALIAS bihrt_embree)
+  target_link_libraries(bihrt_embree PUBLIC bihrt embree
+                                     PRIVATE bihrt_warnings bihrt_machine)
+  target_compile_definitions(bihrt_embree PUBLIC BIHRT_WITH_EMBREE=1)
+endif()
+
+if(BIHRT_BUILD_APPS)
+  add_subdirectory(apps/bihrt)
+endif()
+if(BIHRT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(BIHRT_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# Installation: headers, the library and a package config for find_package(bihrt).
+include(CMakePackageConfigHelpers)
+install(DIRECTORY include/bihrt DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS bihrt EXPORT bihrtTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(EXPORT bihrtTargets NAMESPACE bihrt:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/bihrt)
+configure_package_config_file(cmake/bihrtConfig.cmake.in ${PROJECT_BINARY_DIR}/bihrtConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/bihrt)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/bihrtConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/bihrtConfig.cmake ${PROJECT_BINARY_DIR}/bihrtConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/bihrt)

@@ -1,0 +1,20 @@
+find_package(benchmark REQUIRED)
+
+# One Google Benchmark executable per file. Each also runs once under ctest, with
+# BIHRT_BENCH_SMOKE=1 telling it to pick tiny inputs, so that it cannot rot.
+file(GLOB bihrt_bench_sources CONFIGURE_DEPENDS *_bench.cpp)
+foreach(source IN LISTS bihrt_bench_sources)
+  get_filename_component(name ${source} NAME_WE)
+  if(name MATCHES "^embree_" AND NOT BIHRT_WITH_EMBREE)
+    continue()
+  endif()
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE bihrt benchmark::benchmark bihrt_warnings bihrt_machine)
+  if(BIHRT_WITH_EMBREE)
+    target_link_libraries(${name} PRIVATE bihrt_embree)
+  endif()
+  if(BIHRT_BUILD_TESTS)
+    add_test(NAME ${name}_smoke COMMAND ${name} --benchmark_min_time=0)
+    set_tests_properties(${name}_smoke PROPERTIES ENVIRONMENT BIHRT_BENCH_SMOKE=1 TIMEOUT 300)
+  endif()
+endforeach()

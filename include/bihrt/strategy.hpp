@@ -1,0 +1,53 @@
+// Strategy: how an acceleration structure is made ready for each frame of an animation.
+//
+// Every way of tracing an animation (the eager, lazy and precomputed BIHs, the brute-force
+// reference, the Embree baselines) implements this one interface, so the renderer, the bench
+// and the tests treat them alike. The frame loop is:
+//
+//   strategy.prepare(T);               // between frames, one thread
+//   ... strategy.intersect(ray) ...    // from any number of threads at once
+//   strategy.frame_counters();         // after the frame, e.g. nodes the lazy tree built
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string_view>
+
+#include "bihrt/ray.hpp"
+
+namespace bihrt {
+
+/// What a strategy did for the current frame, read after the frame's rays are traced.
+struct FrameCounters {
+  std::size_t nodes_built = 0;  ///< nodes constructed for this frame (lazy: only those reached)
+  std::size_t nodes_total = 0;  ///< nodes the full tree would have
+};
+
+class Strategy {
+ public:
+  virtual ~Strategy() = default;
+
+  /// The name the command line uses for it ("eager", "lazy", "precomputed", ...).
+  virtual std::string_view name() const = 0;
+
+  /// Makes the structure ready for global animation time T (keyframe units). Not thread-safe:
+  /// call it between frames.
+  virtual void prepare(float time) = 0;
+
+  /// Nearest hit of the ray in (tmin, tmax), or a Hit with found() false. Safe to call from
+  /// many threads at once after prepare().
+  virtual Hit intersect(const Ray& ray) const = 0;
+
+  /// True if anything is hit in (tmin, tmax): the any-hit query of shadow and occlusion rays.
+  virtual bool occluded(const Ray& ray) const = 0;
+
+  /// Batch forms, for implementations that trace packets. The defaults loop over the rays.
+  virtual void intersect(std::span<const Ray> rays, std::span<Hit> hits) const;
+  virtual void occluded(std::span<const Ray> rays, std::span<std::uint8_t> occluded) const;
+
+  /// Counters of the frame since the last prepare().
+  virtual FrameCounters frame_counters() const { return {}; }
+};
+
+}  // namespace bihrt

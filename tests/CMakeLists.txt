@@ -1,0 +1,23 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One executable per test file, so that each area builds and runs on its own.
+# Files named embree_*_test.cpp need the Embree backend.
+file(GLOB bihrt_test_sources CONFIGURE_DEPENDS *_test.cpp)
+foreach(source IN LISTS bihrt_test_sources)
+  get_filename_component(name ${source} NAME_WE)
+  if(name MATCHES "^embree_" AND NOT BIHRT_WITH_EMBREE)
+    continue()
+  endif()
+  add_executable(${name} ${source} test_scenes.cpp)
+  target_link_libraries(${name} PRIVATE bihrt GTest::gtest_main bihrt_warnings bihrt_machine)
+  if(BIHRT_WITH_EMBREE)
+    target_link_libraries(${name} PRIVATE bihrt_embree)
+  endif()
+  if(TARGET bihrt_cli)
+    # Tests of the command-line tool run the real executable.
+    add_dependencies(${name} bihrt_cli)
+    target_compile_definitions(${name} PRIVATE BIHRT_CLI_PATH="$<TARGET_FILE:bihrt_cli>")
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endforeach()

@@ -1,0 +1,81 @@
+#include "bihrt/animation.hpp"
+
+#include <gtest/gtest.h>
+
+#include "test_scenes.hpp"
+
+namespace bihrt {
+namespace {
+
+TEST(Animation, BlendAtIntegerTimesGivesTheKeyframes) {
+  const Animation cube = test::make_cube(4, {0.5f, 0.0f, -1.0f});
+  std::vector<Vec3> blended(cube.vertex_count());
+  for (std::size_t k = 0; k < cube.keyframe_count(); ++k) {
+    cube.blend_positions(float(k), blended);
+    for (std::size_t i = 0; i < blended.size(); ++i) EXPECT_EQ(blended[i], cube.keyframe(k)[i]);
+  }
+}
+
+TEST(Animation, BlendAtHalfTimesGivesMidpoints) {
+  const Animation soup = test::make_triangle_soup(50, 3, 0.3f, 7);
+  std::vector<Vec3> blended(soup.vertex_count());
+  for (std::size_t k = 0; k + 1 < soup.keyframe_count(); ++k) {
+    soup.blend_positions(float(k) + 0.5f, blended);
+    for (std::size_t i = 0; i < blended.size(); ++i) {
+      const Vec3 mid = (soup.keyframe(k)[i] + soup.keyframe(k + 1)[i]) * 0.5f;
+      EXPECT_NEAR(blended[i].x, mid.x, 1e-6f);
+      EXPECT_NEAR(blended[i].y, mid.y, 1e-6f);
+      EXPECT_NEAR(blended[i].z, mid.z, 1e-6f);
+    }
+  }
+}
+
+TEST(Animation, LocateClampsAndSplitsTime) {
+  const Animation cube = test::make_cube(3);
+  EXPECT_EQ(cube.locate(-1.0f).pair, 0u);
+  EXPECT_EQ(cube.locate(-1.0f).t, 0.0f);
+  EXPECT_EQ(cube.locate(1.25f).pair, 1u);
+  EXPECT_FLOAT_EQ(cube.locate(1.25f).t, 0.25f);
+  EXPECT_EQ(cube.locate(2.0f).pair, 1u);
+  EXPECT_EQ(cube.locate(2.0f).t, 1.0f);
+  EXPECT_EQ(cube.locate(9.0f).t, 1.0f);
+  EXPECT_EQ(test::make_cube(1).pair_count(), 1u);
+}
+
+TEST(Animation, RejectsInvalidInput) {
+  const std::vector<Vec3> three = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  auto out_of_range = Animation::create({{0, 1, 3}}, {three});
+  ASSERT_FALSE(out_of_range);
+  EXPECT_NE(out_of_range.error().message.find("index 3 out of range"), std::string::npos);
+
+  auto mismatched = Animation::create({{0, 1, 2}}, {three, {{0, 0, 0}}});
+  ASSERT_FALSE(mismatched);
+  EXPECT_NE(mismatched.error().message.find("keyframe 1 has 1 vertices"), std::string::npos);
+
+  auto not_finite = Animation::create({{0, 1, 2}}, {{{0, 0, 0}, {1, 0, 0}, {0, NAN, 0}}});
+  ASSERT_FALSE(not_finite);
+  EXPECT_NE(not_finite.error().message.find("not finite"), std::string::npos);
+
+  EXPECT_FALSE(Animation::create({}, {three}));
+  EXPECT_FALSE(Animation::create({{0, 1, 2}}, {}));
+}
+
+TEST(Animation, MotionStatsOfATranslatedCube) {
+  // Every vertex moves by the same step, so mean and max agree.
+  const Animation cube = test::make_cube(3, {1.0f, 0.0f, 0.0f});
+  const MotionStats stats = cube.motion_stats();
+  const double diagonal = cube.union_bounds().diagonal();
+  EXPECT_NEAR(stats.mean_step, 1.0 / diagonal, 1e-6);
+  EXPECT_NEAR(stats.max_step, 1.0 / diagonal, 1e-6);
+}
+
+TEST(Animation, ComputedNormalsPointOutOfAClosedSphere) {
+  const Animation sphere = test::make_sphere(8, 12);
+  const auto normals = sphere.keyframe_normals(0);
+  const auto positions = sphere.keyframe(0);
+  for (std::size_t i = 0; i < positions.size(); ++i)
+    EXPECT_GT(dot(normals[i], positions[i]), 0.9f) << "vertex " << i;
+}
+
+}  // namespace
+}  // namespace bihrt

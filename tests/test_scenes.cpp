@@ -1,0 +1,146 @@
+#include "test_scenes.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+
+namespace bihrt::test {
+
+namespace {
+
+Animation must(Result<Animation> result) {
+  if (!result) throw std::runtime_error(result.error().message);
+  return std::move(result).value();
+}
+
+}  // namespace
+
+Animation make_cube(std::size_t keyframes, Vec3 offset) {
+  const std::vector<Vec3> corners = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0},
+                                     {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+  std::vector<Face> faces = {{0, 2, 1}, {0, 3, 2}, {4, 5, 6}, {4, 6, 7}, {0, 1, 5}, {0, 5, 4},
+                             {3, 6, 2}, {3, 7, 6}, {0, 4, 7}, {0, 7, 3}, {1, 2, 6}, {1, 6, 5}};
+  std::vector<std::vector<Vec3>> frames;
+  for (std::size_t k = 0; k < keyframes; ++k) {
+    std::vector<Vec3> moved = corners;
+    for (Vec3& p : moved) p += offset * float(k);
+    frames.push_back(moved);
+  }
+  return must(Animation::create(std::move(faces), std::move(frames)));
+}
+
+Animation make_sphere(int rings, int segments, float radius, std::size_t keyframes) {
+  std::vector<Vec3> vertices;
+  vertices.push_back({0, 0, radius});
+  for (int r = 1; r < rings; ++r) {
+    const float theta = std::numbers::pi_v<float> * float(r) / float(rings);
+    for (int s = 0; s < segments; ++s) {
+      const float phi = 2 * std::numbers::pi_v<float> * float(s) / float(segments);
+      vertices.push_back({radius * std::sin(theta) * std::cos(phi),
+                          radius * std::sin(theta) * std::sin(phi), radius * std::cos(theta)});
+    }
+  }
+  vertices.push_back({0, 0, -radius});
+  const auto ring_vertex = [&](int r, int s) {
+    return std::uint32_t(1 + (r - 1) * segments + (s % segments));
+  };
+  const auto south = std::uint32_t(vertices.size() - 1);
+  std::vector<Face> faces;
+  for (int s = 0; s < segments; ++s) faces.push_back({0, ring_vertex(1, s), ring_vertex(1, s + 1)});
+  for (int r = 1; r + 1 < rings; ++r)
+    for (int s = 0; s < segments; ++s) {
+      faces.push_back({ring_vertex(r, s), ring_vertex(r + 1, s), ring_vertex(r + 1, s + 1)});
+      faces.push_back({ring_vertex(r, s), ring_vertex(r + 1, s + 1), ring_vertex(r, s + 1)});
+    }
+  for (int s = 0; s < segments; ++s)
+    faces.push_back({ring_vertex(rings - 1, s), south, ring_vertex(rings - 1, s + 1)});
+  // Later keyframes breathe: a uniform scale keeps the mesh closed.
+  std::vector<std::vector<Vec3>> frames;
+  for (std::size_t k = 0; k < keyframes; ++k) {
+    std::vector<Vec3> scaled = vertices;
+    for (Vec3& p : scaled) p *= 1.0f + 0.1f * float(k % 3);
+    frames.push_back(scaled);
+  }
+  return must(Animation::create(std::move(faces), std::move(frames)));
+}
+
+Animation make_triangle_soup(std::size_t count, std::size_t keyframes, float motion,
+                             std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
+  std::vector<Vec3> base;
+  std::vector<Face> faces;
+  for (std::size_t i = 0; i < count; ++i) {
+    const Vec3 center{unit(rng), unit(rng), unit(rng)};
+    for (int v = 0; v < 3; ++v)
+      base.push_back(center + Vec3{unit(rng), unit(rng), unit(rng)} * 0.1f);
+    const auto first = std::uint32_t(3 * i);
+    faces.push_back({first, first + 1, first + 2});
+  }
+  std::vector<std::vector<Vec3>> frames;
+  for (std::size_t k = 0; k < keyframes; ++k) {
+    std::vector<Vec3> moved = base;
+    if (k > 0)
+      for (Vec3& p : moved) p += Vec3{unit(rng), unit(rng), unit(rng)} * motion;
+    frames.push_back(moved);
+  }
+  return must(Animation::create(std::move(faces), std::move(frames)));
+}
+
+std::vector<Ray> make_test_rays(const Animation& animation, float time, std::size_t count,
+                                std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  const BBox box = animation.union_bounds();
+  const Vec3 extent = box.extent();
+  const float diagonal = std::max(box.diagonal(), 1e-30f);
+  std::vector<Vec3> positions(animation.vertex_count());
+  animation.blend_positions(time, positions);
+  const auto point_in_box = [&](float margin) {
+    return box.min - extent * margin +
+           extent * (1.0f + 2.0f * margin) * Vec3{unit(rng), unit(rng), unit(rng)};
+  };
+  const auto point_outside = [&] {
+    const Vec3 dir = normalize(Vec3{unit(rng) - 0.5f, unit(rng) - 0.5f, unit(rng) - 0.5f});
+    return box.center() + dir * diagonal * 1.5f;
+  };
+  std::vector<Ray> rays;
+  rays.reserve(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    Ray ray;
+    const auto faces = animation.faces();
+    const Face& f = faces[rng() % faces.size()];
+    switch (i % 5) {
+      case 0:  // from outside towards a point of the box
+        ray.origin = point_outside();
+        ray.direction = point_in_box(0.0f) - ray.origin;
+        break;
+      case 1:  // starting inside the bounds, in any direction
+        ray.origin = point_in_box(0.0f);
+        ray.direction = Vec3{unit(rng) - 0.5f, unit(rng) - 0.5f, unit(rng) - 0.5f};
+        break;
+      case 2:  // exactly at a vertex
+        ray.origin = point_outside();
+        ray.direction = positions[f[rng() % 3]] - ray.origin;
+        break;
+      case 3:  // exactly at an edge midpoint
+        ray.origin = point_outside();
+        ray.direction = (positions[f[0]] + positions[f[1]]) * 0.5f - ray.origin;
+        break;
+      default: {  // axis-parallel, with two direction components exactly zero
+        ray.origin = point_in_box(0.1f);
+        const int axis = int(rng() % 3);
+        ray.origin[axis] =
+            unit(rng) < 0.5f ? box.min[axis] - extent[axis] : box.max[axis] + extent[axis];
+        ray.direction = Vec3{0.0f};
+        ray.direction[axis] = ray.origin[axis] < box.min[axis] ? 1.0f : -1.0f;
+        break;
+      }
+    }
+    rays.push_back(ray);
+  }
+  return rays;
+}
+
+}  // namespace bihrt::test
