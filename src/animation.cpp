@@ -1,5 +1,7 @@
 #include "bihrt/animation.hpp"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <algorithm>
 #include <cmath>
 
@@ -80,7 +82,10 @@ KeyframeTime Animation::locate(float time) const {
 void Animation::blend_positions(float time, std::span<Vec3> out) const {
   const KeyframeTime at = locate(time);
   const auto a = pair_start(at.pair), b = pair_end(at.pair);
-  for (std::size_t i = 0; i < out.size(); ++i) out[i] = lerp(a[i], b[i], at.t);
+  // Blending is a per-frame cost of every rebuilding strategy: spread it over the cores.
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, out.size(), 8192), [&](const auto& r) {
+    for (std::size_t i = r.begin(); i < r.end(); ++i) out[i] = lerp(a[i], b[i], at.t);
+  });
 }
 
 void Animation::blend_normals(float time, std::span<Vec3> out) const {

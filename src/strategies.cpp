@@ -2,23 +2,46 @@
 
 #include <string>
 
+#include "bihrt/bih/bih_strategies.hpp"
 #include "bihrt/brute_force.hpp"
 
 namespace bihrt {
 
 namespace {
-constexpr std::string_view kNames[] = {"brute-force"};
+constexpr std::string_view kNames[] = {"eager", "lazy", "precomputed", "precomputed-sah",
+                                       "brute-force"};
 }  // namespace
 
 std::span<const std::string_view> strategy_names() {
   return kNames;
 }
 
-Result<std::unique_ptr<Strategy>> make_strategy(std::string_view name, const Animation& animation) {
-  if (name == "brute-force") return std::unique_ptr<Strategy>(new BruteForceStrategy(animation));
-  std::string known;
-  for (std::string_view n : kNames) known += (known.empty() ? "" : ", ") + std::string(n);
-  return Error{"unknown strategy '" + std::string(name) + "' (known: " + known + ")"};
+std::string join_names(std::span<const std::string_view> names) {
+  std::string joined;
+  for (std::string_view n : names) joined += (joined.empty() ? "" : ", ") + std::string(n);
+  return joined;
+}
+
+Result<std::unique_ptr<Strategy>> make_strategy(std::string_view name, const Animation& animation,
+                                                const BihConfig& config) {
+  std::unique_ptr<Strategy> strategy;
+  if (name == "eager") {
+    strategy = std::make_unique<EagerStrategy>(animation, config);
+  } else if (name == "lazy") {
+    strategy = std::make_unique<LazyStrategy>(animation, config);
+  } else if (name == "precomputed") {
+    strategy = std::make_unique<PrecomputedStrategy>(animation, config);
+  } else if (name == "precomputed-sah") {
+    BihConfig sah = config;
+    sah.heuristic = SplitHeuristic::kSah;
+    strategy = std::make_unique<PrecomputedStrategy>(animation, sah);
+  } else if (name == "brute-force") {
+    strategy = std::make_unique<BruteForceStrategy>(animation);
+  } else {
+    return Error{"unknown strategy '" + std::string(name) + "' (known: " + join_names(kNames) +
+                 ")"};
+  }
+  return strategy;
 }
 
 }  // namespace bihrt

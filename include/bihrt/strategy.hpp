@@ -20,8 +20,10 @@ namespace bihrt {
 
 /// What a strategy did for the current frame, read after the frame's rays are traced.
 struct FrameCounters {
-  std::size_t nodes_built = 0;  ///< nodes constructed for this frame (lazy: only those reached)
-  std::size_t nodes_total = 0;  ///< nodes the full tree would have
+  std::size_t nodes_built = 0;      ///< nodes constructed for this frame (lazy: only those reached)
+  std::size_t nodes_total = 0;      ///< nodes of the tree in use, when known (0: not known)
+  std::size_t prims_in_leaves = 0;  ///< triangles sorted into leaves built for this frame
+  std::size_t prims_total = 0;      ///< triangles of the mesh
 };
 
 class Strategy {
@@ -48,6 +50,12 @@ class Strategy {
 
   /// Counters of the frame since the last prepare().
   virtual FrameCounters frame_counters() const { return {}; }
+
+  /// Milliseconds of one-time work done when the strategy was made (the precomputed trees).
+  virtual double setup_ms() const { return 0.0; }
+
+  /// Bytes held by the acceleration structures (0 when not known).
+  virtual std::size_t memory_bytes() const { return 0; }
 };
 
 }  // namespace bihrt

@@ -1,0 +1,102 @@
+// The three BIH strategies of the precomputed-BIH post's table, side by side:
+//
+// - EagerStrategy: blend the vertices to T and rebuild the whole BIH every frame.
+// - LazyStrategy: blend and rebuild every frame, but build a node only when the first ray
+//   reaches it (Wächter & Keller 2006, sec. 4).
+// - PrecomputedStrategy: once, build one BIH per keyframe pair over the union of each
+//   triangle's boxes in both keyframes; at a leaf, blend the triangle to the ray's local time
+//   and intersect it. One tree serves every t in [0, 1] of its pair, so rays may carry their
+//   own time (motion blur) at no extra cost.
+#pragma once
+
+#include <string_view>
+#include <vector>
+
+#include "bihrt/animation.hpp"
+#include "bihrt/bih/bih_config.hpp"
+#include "bihrt/bih/bih_tree.hpp"
+#include "bihrt/bih/lazy_bih.hpp"
+#include "bihrt/bih/prim_ref.hpp"
+#include "bihrt/strategy.hpp"
+
+namespace bihrt {
+
+class EagerStrategy final : public Strategy {
+ public:
+  EagerStrategy(const Animation& animation, const BihConfig& config);
+
+  std::string_view name() const override { return "eager"; }
+  void prepare(float time) override;
+  Hit intersect(const Ray& ray) const override;
+  bool occluded(const Ray& ray) const override;
+  using Strategy::intersect;
+  using Strategy::occluded;
+  FrameCounters frame_counters() const override;
+  std::size_t memory_bytes() const override { return tree_.memory_bytes(); }
+
+  const BihTree& tree() const { return tree_; }
+
+ private:
+  const Animation& animation_;
+  BihConfig config_;
+  std::vector<Vec3> positions_;
+  std::vector<PrimRef> refs_;
+  BihTree tree_;
+};
+
+class LazyStrategy final : public Strategy {
+ public:
+  LazyStrategy(const Animation& animation, const BihConfig& config);
+
+  std::string_view name() const override { return "lazy"; }
+  void prepare(float time) override;
+  Hit intersect(const Ray& ray) const override;
+  bool occluded(const Ray& ray) const override;
+  using Strategy::intersect;
+  using Strategy::occluded;
+  FrameCounters frame_counters() const override;
+  std::size_t memory_bytes() const override;
+
+  const LazyBih& tree() const { return tree_; }
+
+ private:
+  const Animation& animation_;
+  BihConfig config_;
+  std::vector<Vec3> positions_;
+  std::vector<PrimRef> refs_;
+  LazyBih tree_;
+};
+
+class PrecomputedStrategy final : public Strategy {
+ public:
+  /// Builds all K-1 keyframe-pair trees (the one-time cost reported by setup_ms()).
+  PrecomputedStrategy(const Animation& animation, const BihConfig& config);
+
+  std::string_view name() const override {
+    return config_.heuristic == SplitHeuristic::kSah ? "precomputed-sah" : "precomputed";
+  }
+  /// O(1): only remembers which pair and local time rays without their own time use.
+  void prepare(float time) override { prepared_ = animation_.locate(time); }
+  Hit intersect(const Ray& ray) const override;
+  bool occluded(const Ray& ray) const override;
+  using Strategy::intersect;
+  using Strategy::occluded;
+  FrameCounters frame_counters() const override;
+  double setup_ms() const override { return setup_ms_; }
+  std::size_t memory_bytes() const override;
+
+  const BihTree& tree(std::uint32_t pair) const { return trees_[pair]; }
+
+ private:
+  KeyframeTime time_of(const Ray& ray) const {
+    return ray.has_own_time() ? animation_.locate(ray.time) : prepared_;
+  }
+
+  const Animation& animation_;
+  BihConfig config_;
+  std::vector<BihTree> trees_;
+  KeyframeTime prepared_;
+  double setup_ms_ = 0.0;
+};
+
+}  // namespace bihrt

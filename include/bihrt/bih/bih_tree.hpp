@@ -1,0 +1,39 @@
+// BihTree: a built Bounding Interval Hierarchy as plain data, and the eager builder that
+// returns one.
+//
+// The builder sees only PrimRefs (boxes and ids), never a mesh; what a leaf's ids mean is the
+// business of the leaf callback given to traversal (traversal.hpp).
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "bihrt/bbox.hpp"
+#include "bihrt/bih/bih_config.hpp"
+#include "bihrt/bih/bih_node.hpp"
+#include "bihrt/bih/prim_ref.hpp"
+
+namespace bihrt {
+
+struct BihTree {
+  /// nodes[0] is the root; child pairs follow depth-first. Sized for the worst case (2n) so a
+  /// rebuild never reallocates; only the first node_count are in use.
+  std::vector<BihNode> nodes;
+  std::uint32_t node_count = 0;
+  std::vector<std::uint32_t> prim_ids;  ///< leaves' ranges index into this
+  BBox bounds;                          ///< box of all refs: traversal clips the ray to it first
+
+  /// Bytes of the nodes in use and the triangle ids.
+  std::size_t memory_bytes() const {
+    return node_count * sizeof(BihNode) + prim_ids.size() * sizeof(std::uint32_t);
+  }
+  /// The node array is indexed as a node source by traversal.
+  const BihNode& node(std::uint32_t index) const { return nodes[index]; }
+};
+
+/// Builds the whole tree over `refs`, reordering them in place; the top levels are built as
+/// parallel tasks. `tree`'s storage is reused, so rebuilding every frame does not allocate.
+void build_bih(std::span<PrimRef> refs, const BihConfig& config, BihTree& tree);
+
+}  // namespace bihrt

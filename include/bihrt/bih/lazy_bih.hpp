@@ -1,0 +1,80 @@
+// LazyBih: a BIH whose nodes are built when the first ray reaches them (Wächter & Keller 2006,
+// sec. 4, "construction on demand"). Triangles in parts of the tree that no ray visits are
+// never sorted.
+//
+// Each node is a small state machine on an atomic:
+//
+//   kUnbuilt --(CAS, by the one thread that wins it)--> kBuilding --(release store)--> kBuilt
+//
+// Why this is race-free with many threads tracing at once:
+// - A node's task (range of refs, candidate box) is written before the node becomes reachable:
+//   the root's by reset(), before any ray; a child's by the thread building its parent, before
+//   the parent's release store of kBuilt. A thread only learns a child's index by reading the
+//   parent after an acquire load that saw kBuilt, so it sees the child's task and kUnbuilt.
+// - Only the thread that wins the kUnbuilt -> kBuilding exchange partitions the node's range.
+//   Ranges of unbuilt nodes are disjoint (children split their parent's range, and ancestors are
+//   finished), so no two builders ever touch the same refs.
+// - The node record and its leaf ids are written before the release store and read only after
+//   an acquire load that saw kBuilt. A thread that finds kBuilding waits for kBuilt.
+// - Child pairs are claimed with an atomic fetch_add on a preallocated array, which never grows,
+//   so no reader sees storage move.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "bihrt/bbox.hpp"
+#include "bihrt/bih/bih_config.hpp"
+#include "bihrt/bih/bih_node.hpp"
+#include "bihrt/bih/node_split.hpp"
+#include "bihrt/bih/prim_ref.hpp"
+
+namespace bihrt {
+
+class LazyBih {
+ public:
+  /// Starts a new tree over `refs` (reordered in place as nodes are built; they must outlive
+  /// the frame). Only the root's task is set up. Not thread-safe: call between frames.
+  void reset(std::span<PrimRef> refs, const BihConfig& config);
+
+  /// Node `index`, built first if no ray has reached it yet. Thread-safe.
+  const BihNode& node(std::uint32_t index) const {
+    if (states_[index].load(std::memory_order_acquire) != kBuilt) build_node(index);
+    return nodes_[index];
+  }
+
+  const BBox& bounds() const { return bounds_; }
+  std::span<const std::uint32_t> prim_ids() const { return prim_ids_; }
+
+  /// Builds every node no ray has reached yet, giving the full tree (for statistics).
+  void build_all() const;
+
+  /// Nodes built so far in this frame.
+  std::size_t nodes_built() const { return nodes_built_.load(std::memory_order_relaxed); }
+  /// Triangles sorted into built leaves so far in this frame.
+  std::size_t prims_in_leaves() const { return prims_in_leaves_.load(std::memory_order_relaxed); }
+  std::size_t node_capacity() const { return nodes_.size(); }
+
+ private:
+  enum State : std::uint8_t { kUnbuilt, kBuilding, kBuilt };
+
+  void build_node(std::uint32_t index) const;
+
+  // Mutable: building on demand is an implementation detail of a logically const lookup.
+  mutable std::vector<BihNode> nodes_;
+  mutable std::vector<NodeTask> tasks_;
+  mutable std::unique_ptr<std::atomic<std::uint8_t>[]> states_;
+  mutable std::vector<std::uint32_t> prim_ids_;
+  mutable std::atomic<std::uint32_t> node_count_{0};
+  mutable std::atomic<std::size_t> nodes_built_{0};
+  mutable std::atomic<std::size_t> prims_in_leaves_{0};
+  std::span<PrimRef> refs_;
+  BihConfig config_;
+  BBox bounds_;
+  std::size_t state_capacity_ = 0;
+};
+
+}  // namespace bihrt

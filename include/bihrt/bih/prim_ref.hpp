@@ -1,0 +1,39 @@
+// PrimRef: what a BIH builder sees of a triangle, its bounding box and its index.
+//
+// Builders never see a mesh: they partition an array of these in place. The eager and lazy
+// strategies fill it from the blended triangles of a frame, the precomputed strategy from the
+// union of each triangle's boxes in the two keyframes of a pair.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "bihrt/animation.hpp"
+#include "bihrt/bbox.hpp"
+
+namespace bihrt {
+
+struct PrimRef {
+  Vec3 lo;
+  std::uint32_t prim;
+  Vec3 hi;
+  std::uint32_t unused_ = 0;
+
+  /// Twice the box centre along an axis: the quantity partitions compare. Doubling avoids a
+  /// multiply and is exact, so every comparison of one ref agrees with every other.
+  float center2(int axis) const { return lo[axis] + hi[axis]; }
+  Vec3 center2() const { return lo + hi; }
+};
+// 32 bytes: two refs per cache line, and a partition swaps them as whole aligned blocks.
+static_assert(sizeof(PrimRef) == 32);
+
+/// Refs of the triangles `faces` over `positions`, computed in parallel into `out`.
+void make_prim_refs(std::span<const Face> faces, std::span<const Vec3> positions,
+                    std::vector<PrimRef>& out);
+
+/// Refs of the union of each triangle's boxes over keyframes `start` and `end`.
+void make_union_prim_refs(std::span<const Face> faces, std::span<const Vec3> start,
+                          std::span<const Vec3> end, std::vector<PrimRef>& out);
+
+}  // namespace bihrt

@@ -1,0 +1,109 @@
+#include "bihrt/bih/bih_strategies.hpp"
+
+#include <chrono>
+
+#include "bihrt/bih/triangle_leaf.hpp"
+
+namespace bihrt {
+
+// ---- eager -------------------------------------------------------------------------------
+
+EagerStrategy::EagerStrategy(const Animation& animation, const BihConfig& config)
+    : animation_(animation), config_(config), positions_(animation.vertex_count()) {}
+
+void EagerStrategy::prepare(float time) {
+  animation_.blend_positions(time, positions_);
+  make_prim_refs(animation_.faces(), positions_, refs_);
+  build_bih(refs_, config_, tree_);
+}
+
+Hit EagerStrategy::intersect(const Ray& ray) const {
+  return intersect_triangles(TreeView<BihTree>{tree_, tree_.bounds, tree_.prim_ids},
+                             animation_.faces(), FrameVertices{positions_}, ray);
+}
+
+bool EagerStrategy::occluded(const Ray& ray) const {
+  return occluded_triangles(TreeView<BihTree>{tree_, tree_.bounds, tree_.prim_ids},
+                            animation_.faces(), FrameVertices{positions_}, ray);
+}
+
+FrameCounters EagerStrategy::frame_counters() const {
+  return {tree_.node_count, tree_.node_count, animation_.triangle_count(),
+          animation_.triangle_count()};
+}
+
+// ---- lazy --------------------------------------------------------------------------------
+
+LazyStrategy::LazyStrategy(const Animation& animation, const BihConfig& config)
+    : animation_(animation), config_(config), positions_(animation.vertex_count()) {}
+
+void LazyStrategy::prepare(float time) {
+  animation_.blend_positions(time, positions_);
+  make_prim_refs(animation_.faces(), positions_, refs_);
+  tree_.reset(refs_, config_);
+}
+
+Hit LazyStrategy::intersect(const Ray& ray) const {
+  return intersect_triangles(TreeView<LazyBih>{tree_, tree_.bounds(), tree_.prim_ids()},
+                             animation_.faces(), FrameVertices{positions_}, ray);
+}
+
+bool LazyStrategy::occluded(const Ray& ray) const {
+  return occluded_triangles(TreeView<LazyBih>{tree_, tree_.bounds(), tree_.prim_ids()},
+                            animation_.faces(), FrameVertices{positions_}, ray);
+}
+
+FrameCounters LazyStrategy::frame_counters() const {
+  return {tree_.nodes_built(), 0, tree_.prims_in_leaves(), animation_.triangle_count()};
+}
+
+std::size_t LazyStrategy::memory_bytes() const {
+  return tree_.nodes_built() * sizeof(BihNode) +
+         animation_.triangle_count() * sizeof(std::uint32_t);
+}
+
+// ---- precomputed -------------------------------------------------------------------------
+
+PrecomputedStrategy::PrecomputedStrategy(const Animation& animation, const BihConfig& config)
+    : animation_(animation), config_(config), trees_(animation.pair_count()) {
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<PrimRef> refs;
+  for (std::uint32_t pair = 0; pair < trees_.size(); ++pair) {
+    make_union_prim_refs(animation.faces(), animation.pair_start(pair), animation.pair_end(pair),
+                         refs);
+    build_bih(refs, config_, trees_[pair]);
+    // The tree keeps only nodes and ids; shed the worst-case reserve of the node array.
+    trees_[pair].nodes.resize(trees_[pair].node_count);
+    trees_[pair].nodes.shrink_to_fit();
+  }
+  setup_ms_ =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+Hit PrecomputedStrategy::intersect(const Ray& ray) const {
+  const KeyframeTime at = time_of(ray);
+  const BihTree& tree = trees_[at.pair];
+  return intersect_triangles(
+      TreeView<BihTree>{tree, tree.bounds, tree.prim_ids}, animation_.faces(),
+      BlendedVertices{animation_.pair_start(at.pair), animation_.pair_end(at.pair), at.t}, ray);
+}
+
+bool PrecomputedStrategy::occluded(const Ray& ray) const {
+  const KeyframeTime at = time_of(ray);
+  const BihTree& tree = trees_[at.pair];
+  return occluded_triangles(
+      TreeView<BihTree>{tree, tree.bounds, tree.prim_ids}, animation_.faces(),
+      BlendedVertices{animation_.pair_start(at.pair), animation_.pair_end(at.pair), at.t}, ray);
+}
+
+FrameCounters PrecomputedStrategy::frame_counters() const {
+  return {0, trees_[prepared_.pair].node_count, 0, animation_.triangle_count()};
+}
+
+std::size_t PrecomputedStrategy::memory_bytes() const {
+  std::size_t bytes = 0;
+  for (const BihTree& tree : trees_) bytes += tree.memory_bytes();
+  return bytes;
+}
+
+}  // namespace bihrt

@@ -1,0 +1,65 @@
+#include "bihrt/bih/lazy_bih.hpp"
+
+#include <thread>
+
+namespace bihrt {
+
+void LazyBih::reset(std::span<PrimRef> refs, const BihConfig& config) {
+  refs_ = refs;
+  config_ = config;
+  const std::size_t capacity = std::max<std::size_t>(1, 2 * refs.size());
+  if (state_capacity_ < capacity) {
+    states_ = std::make_unique<std::atomic<std::uint8_t>[]>(capacity);
+    state_capacity_ = capacity;
+  }
+  nodes_.resize(capacity);
+  tasks_.resize(capacity);
+  prim_ids_.resize(refs.size());
+  tasks_[0] = root_task(refs);
+  bounds_ = BBox{tasks_[0].candidate2.min * 0.5f, tasks_[0].candidate2.max * 0.5f};
+  states_[0].store(kUnbuilt, std::memory_order_relaxed);
+  node_count_.store(1, std::memory_order_relaxed);
+  nodes_built_.store(0, std::memory_order_relaxed);
+  prims_in_leaves_.store(0, std::memory_order_relaxed);
+}
+
+void LazyBih::build_node(std::uint32_t index) const {
+  std::atomic<std::uint8_t>& state = states_[index];
+  std::uint8_t expected = kUnbuilt;
+  if (!state.compare_exchange_strong(expected, kBuilding, std::memory_order_acquire)) {
+    // Another thread is building this node: its partition takes microseconds, so wait.
+    while (state.load(std::memory_order_acquire) != kBuilt) std::this_thread::yield();
+    return;
+  }
+  const NodeTask task = tasks_[index];
+  const NodeSplit split = split_node(refs_, task, config_);
+  if (split.is_leaf) {
+    for (std::uint32_t i = task.begin; i < task.end; ++i) prim_ids_[i] = refs_[i].prim;
+    nodes_[index] = BihNode::leaf(task.begin, task.size());
+    prims_in_leaves_.fetch_add(task.size(), std::memory_order_relaxed);
+  } else {
+    const std::uint32_t left = node_count_.fetch_add(2, std::memory_order_relaxed);
+    tasks_[left] = split.left;
+    tasks_[left + 1] = split.right;
+    states_[left].store(kUnbuilt, std::memory_order_relaxed);
+    states_[left + 1].store(kUnbuilt, std::memory_order_relaxed);
+    nodes_[index] = BihNode::inner(split.axis, left, split.clip_left, split.clip_right);
+  }
+  nodes_built_.fetch_add(1, std::memory_order_relaxed);
+  state.store(kBuilt, std::memory_order_release);
+}
+
+void LazyBih::build_all() const {
+  std::vector<std::uint32_t> pending = {0};
+  while (!pending.empty()) {
+    const std::uint32_t index = pending.back();
+    pending.pop_back();
+    const BihNode& n = node(index);
+    if (!n.is_leaf()) {
+      pending.push_back(n.left_child());
+      pending.push_back(n.right_child());
+    }
+  }
+}
+
+}  // namespace bihrt

@@ -1,0 +1,261 @@
+// Every BIH strategy against the brute-force reference, on scenes made here: random moving
+// triangles, closed meshes, and geometry chosen to break trees (degenerate, planar, duplicate,
+// tiny, huge, axis-parallel rays).
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <random>
+
+#include "bihrt/bih/bih_strategies.hpp"
+#include "bihrt/strategies.hpp"
+#include "strategy_checks.hpp"
+#include "test_scenes.hpp"
+
+namespace bihrt {
+namespace {
+
+const std::string_view kTreeStrategies[] = {"eager", "lazy", "precomputed", "precomputed-sah"};
+
+std::unique_ptr<Strategy> make(std::string_view name, const Animation& animation,
+                               const BihConfig& config = {}) {
+  auto made = make_strategy(name, animation, config);
+  if (!made) ADD_FAILURE() << made.error().message;
+  return std::move(made).value();
+}
+
+/// Every tree strategy at each time gives the reference's hits on `rays_per_time` rays.
+void expect_all_strategies_match(const Animation& animation, std::vector<float> times,
+                                 std::size_t rays_per_time, const BihConfig& config = {}) {
+  std::vector<std::unique_ptr<Strategy>> strategies;
+  for (std::string_view name : kTreeStrategies) strategies.push_back(make(name, animation, config));
+  std::uint32_t seed = 1;
+  for (float time : times) {
+    const auto rays = test::make_test_rays(animation, time, rays_per_time, seed++);
+    const auto expected = test::reference_hits(animation, time, rays);
+    for (auto& strategy : strategies) {
+      strategy->prepare(time);
+      const test::Agreement a = test::compare_hits(animation, time, *strategy, rays, expected);
+      EXPECT_TRUE(a.perfect()) << strategy->name() << " at T=" << time << ": "
+                               << a.hit_miss_mismatch << " hit/miss, " << a.t_mismatch << " t, "
+                               << a.prim_mismatch << " prim, " << a.occluded_mismatch
+                               << " occluded mismatches of " << a.rays
+                               << "; first: " << a.first_failure;
+      EXPECT_GT(a.hits, rays_per_time / 10) << "too few hits to be a meaningful test";
+    }
+  }
+}
+
+TEST(BihStrategies, MovingTriangleSoupMatchesBruteForce) {
+  const Animation soup = test::make_triangle_soup(3000, 5, 0.2f, 11);
+  expect_all_strategies_match(soup, {0.0f, 0.37f, 1.5f, 2.999f, 4.0f}, 4000);
+}
+
+TEST(BihStrategies, ClosedSphereMatchesBruteForce) {
+  const Animation sphere = test::make_sphere(40, 60, 1.0f, 3);
+  expect_all_strategies_match(sphere, {0.0f, 0.5f, 1.25f, 1.75f, 2.0f}, 4000);
+}
+
+TEST(BihStrategies, LeafSizeOneAndLargeLeavesMatchBruteForce) {
+  const Animation soup = test::make_triangle_soup(1500, 3, 0.1f, 5);
+  BihConfig tiny_leaves;
+  tiny_leaves.max_leaf_size = 1;
+  expect_all_strategies_match(soup, {0.0f, 1.3f}, 2000, tiny_leaves);
+  BihConfig big_leaves;
+  big_leaves.max_leaf_size = 32;
+  big_leaves.max_depth = 6;
+  expect_all_strategies_match(soup, {0.7f, 2.0f}, 2000, big_leaves);
+}
+
+TEST(BihStrategies, WatertightOnSharedEdgesAndVertices) {
+  const Animation sphere = test::make_sphere(24, 32);
+  const auto positions = sphere.keyframe(0);
+  const Vec3 inside{0.013f, -0.021f, 0.007f};
+  for (std::string_view name : kTreeStrategies) {
+    auto strategy = make(name, sphere);
+    strategy->prepare(0.0f);
+    int misses = 0;
+    for (const Face& f : sphere.faces())
+      for (const Vec3& target : {positions[f[0]], (positions[f[0]] + positions[f[1]]) * 0.5f,
+                                 (positions[f[1]] + positions[f[2]]) * 0.5f}) {
+        misses += !strategy->intersect(Ray{inside, target - inside}).found();
+        // And from outside, aimed through the same point.
+        const Vec3 outside = target * 3.0f + Vec3{0.1f, 0.2f, 0.3f};
+        misses += !strategy->intersect(Ray{outside, target - outside}).found();
+      }
+    EXPECT_EQ(misses, 0) << name;
+  }
+}
+
+// --- geometry chosen to break trees ---------------------------------------------------------
+
+Animation must(Result<Animation> result) {
+  EXPECT_TRUE(result) << (result ? "" : result.error().message);
+  return std::move(result).value();
+}
+
+/// A grid of triangles in the plane z = 0 (all boxes flat along z).
+Animation make_planar_grid(int n, float scale) {
+  std::vector<Vec3> v;
+  std::vector<Face> f;
+  for (int y = 0; y <= n; ++y)
+    for (int x = 0; x <= n; ++x) v.push_back(Vec3{float(x), float(y), 0.0f} * scale);
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      const auto i = std::uint32_t(y * (n + 1) + x);
+      f.push_back({i, i + 1, i + std::uint32_t(n) + 2});
+      f.push_back({i, i + std::uint32_t(n) + 2, i + std::uint32_t(n) + 1});
+    }
+  return must(Animation::create(std::move(f), {v}));
+}
+
+TEST(BihHardGeometry, AllTrianglesInOneAxisParallelPlane) {
+  expect_all_strategies_match(make_planar_grid(40, 0.1f), {0.0f}, 4000);
+}
+
+TEST(BihHardGeometry, TinyAndHugeMeshes) {
+  for (float scale : {1e-4f, 1e4f}) {
+    const Animation soup = test::make_triangle_soup(800, 2, 0.1f, 3);
+    std::vector<std::vector<Vec3>> frames;
+    for (std::size_t k = 0; k < soup.keyframe_count(); ++k) {
+      frames.emplace_back(soup.keyframe(k).begin(), soup.keyframe(k).end());
+      for (Vec3& p : frames.back()) p *= scale;
+    }
+    const Animation scaled = must(Animation::create(
+        std::vector<Face>(soup.faces().begin(), soup.faces().end()), std::move(frames)));
+    expect_all_strategies_match(scaled, {0.0f, 0.5f, 1.0f}, 2000);
+  }
+}
+
+TEST(BihHardGeometry, DegenerateAndDuplicateTriangles) {
+  const Animation soup = test::make_triangle_soup(500, 2, 0.05f, 9);
+  std::vector<Face> faces(soup.faces().begin(), soup.faces().end());
+  std::vector<std::vector<Vec3>> frames;
+  for (std::size_t k = 0; k < 2; ++k)
+    frames.emplace_back(soup.keyframe(k).begin(), soup.keyframe(k).end());
+  const std::size_t original = faces.size();
+  for (std::size_t i = 0; i < original; i += 3) {
+    faces.push_back(faces[i]);                                 // coincident duplicate
+    faces.push_back({faces[i][0], faces[i][0], faces[i][1]});  // zero-area: a segment
+    faces.push_back({faces[i][2], faces[i][2], faces[i][2]});  // zero-area: a point
+  }
+  // Fifty copies of one triangle: identical boxes and centres that no plane can separate.
+  for (int copy = 0; copy < 50; ++copy) faces.push_back(faces[1]);
+  const Animation hard = must(Animation::create(std::move(faces), std::move(frames)));
+  expect_all_strategies_match(hard, {0.0f, 0.4f, 1.0f}, 3000);
+}
+
+TEST(BihHardGeometry, SingleTriangle) {
+  const Animation one = must(Animation::create({{0, 1, 2}}, {{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}}));
+  for (std::string_view name : kTreeStrategies) {
+    auto strategy = make(name, one);
+    strategy->prepare(0.0f);
+    EXPECT_TRUE(strategy->intersect(Ray{{0.2f, 0.2f, 1.0f}, {0, 0, -1}}).found()) << name;
+    EXPECT_FALSE(strategy->intersect(Ray{{0.8f, 0.8f, 1.0f}, {0, 0, -1}}).found()) << name;
+    // Exactly on an edge and a vertex.
+    EXPECT_TRUE(strategy->intersect(Ray{{0.5f, 0.0f, 1.0f}, {0, 0, -1}}).found()) << name;
+    EXPECT_TRUE(strategy->intersect(Ray{{0.0f, 0.0f, 1.0f}, {0, 0, -1}}).found()) << name;
+  }
+}
+
+TEST(BihHardGeometry, RaysParallelToSplitPlanesAndZeroDirectionComponents) {
+  // Unit cubes on a grid: every split plane is a cube face, and axis-parallel rays run along
+  // those planes and through the gaps between them.
+  std::vector<Vec3> v;
+  std::vector<Face> f;
+  const Animation cube = test::make_cube();
+  for (int z = 0; z < 4; ++z)
+    for (int y = 0; y < 4; ++y)
+      for (int x = 0; x < 4; ++x) {
+        const auto base = std::uint32_t(v.size());
+        for (const Vec3& p : cube.keyframe(0))
+          v.push_back(p + Vec3{float(2 * x), float(2 * y), float(2 * z)});
+        for (const Face& face : cube.faces())
+          f.push_back({face[0] + base, face[1] + base, face[2] + base});
+      }
+  const Animation grid = must(Animation::create(f, {v}));
+  std::vector<Ray> rays;
+  for (int axis = 0; axis < 3; ++axis)
+    for (float a = -0.5f; a <= 8.0f; a += 0.25f)
+      for (float b = -0.5f; b <= 8.0f; b += 0.25f) {
+        Ray ray;
+        ray.origin = Vec3{-5.0f};
+        ray.origin[(axis + 1) % 3] = a;
+        ray.origin[(axis + 2) % 3] = b;
+        ray.direction = Vec3{0.0f};
+        ray.direction[axis] = 1.0f;
+        rays.push_back(ray);
+        ray.origin[axis] = 20.0f;
+        ray.direction[axis] = -1.0f;
+        rays.push_back(ray);
+      }
+  const auto expected = test::reference_hits(grid, 0.0f, rays);
+  for (std::string_view name : kTreeStrategies) {
+    auto strategy = make(name, grid);
+    strategy->prepare(0.0f);
+    const auto a = test::compare_hits(grid, 0.0f, *strategy, rays, expected);
+    EXPECT_TRUE(a.perfect()) << name << ": " << a.first_failure;
+    EXPECT_GT(a.hits, rays.size() / 4);
+  }
+}
+
+// --- strategies against each other ----------------------------------------------------------
+
+TEST(BihStrategies, EagerAndLazyGiveIdenticalHits) {
+  const Animation soup = test::make_triangle_soup(4000, 4, 0.3f, 21);
+  EagerStrategy eager(soup, {});
+  LazyStrategy lazy(soup, {});
+  for (float time : {0.0f, 0.8f, 2.5f, 3.0f}) {
+    eager.prepare(time);
+    lazy.prepare(time);
+    for (const Ray& ray : test::make_test_rays(soup, time, 3000, 77)) {
+      const Hit a = eager.intersect(ray), b = lazy.intersect(ray);
+      ASSERT_EQ(a.prim, b.prim);
+      ASSERT_EQ(a.t, b.t);
+      ASSERT_EQ(a.u, b.u);
+      ASSERT_EQ(a.v, b.v);
+    }
+    EXPECT_LT(lazy.frame_counters().nodes_built, eager.frame_counters().nodes_built + 1);
+  }
+}
+
+TEST(BihStrategies, LazyBuildsOnlyWhatRaysReach) {
+  const Animation soup = test::make_triangle_soup(4000, 1, 0.0f, 2);
+  LazyStrategy lazy(soup, {});
+  EagerStrategy eager(soup, {});
+  lazy.prepare(0.0f);
+  eager.prepare(0.0f);
+  EXPECT_EQ(lazy.frame_counters().nodes_built, 0u);
+  // One ray through a corner of the box builds a path, not the tree.
+  lazy.intersect(Ray{{-2.0f, -2.0f, -2.0f}, {1.0f, 0.9f, 1.1f}});
+  const std::size_t after_one_ray = lazy.frame_counters().nodes_built;
+  EXPECT_GT(after_one_ray, 0u);
+  EXPECT_LT(after_one_ray, eager.tree().node_count / 4);
+  lazy.tree().build_all();
+  EXPECT_EQ(lazy.frame_counters().nodes_built, eager.tree().node_count);
+  EXPECT_EQ(lazy.frame_counters().prims_in_leaves, soup.triangle_count());
+}
+
+TEST(BihStrategies, PrecomputedAtLocalTimeEqualsEagerOnTheBlendedMesh) {
+  const Animation sphere = test::make_sphere(30, 40, 1.0f, 4);
+  const Animation soup = test::make_triangle_soup(3000, 4, 0.25f, 8);
+  for (const Animation* animation : {&sphere, &soup}) {
+    PrecomputedStrategy precomputed(*animation, {});
+    EagerStrategy eager(*animation, {});
+    for (float time : {0.1f, 1.5f, 2.9f}) {
+      eager.prepare(time);
+      precomputed.prepare(0.0f);  // the rays carry their own time instead
+      auto rays = test::make_test_rays(*animation, time, 3000, 5);
+      for (Ray& ray : rays) ray.time = time;
+      const auto expected = test::reference_hits(*animation, time, rays);
+      const auto a = test::compare_hits(*animation, time, precomputed, rays, expected);
+      const auto b = test::compare_hits(*animation, time, eager, rays, expected);
+      EXPECT_TRUE(a.perfect()) << a.first_failure;
+      EXPECT_TRUE(b.perfect()) << b.first_failure;
+      // Same vertices bit for bit, so the same distances exactly.
+      for (const Ray& ray : rays) ASSERT_EQ(precomputed.intersect(ray).t, eager.intersect(ray).t);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace bihrt

@@ -1,0 +1,77 @@
+#include "strategy_checks.hpp"
+
+#include <tbb/parallel_for.h>
+#include <cmath>
+#include <sstream>
+
+#include "bihrt/brute_force.hpp"
+#include "bihrt/watertight.hpp"
+
+namespace bihrt::test {
+
+namespace {
+
+bool same_t(float a, float b) {
+  return std::fabs(a - b) <= 1e-5f * std::max(std::fabs(a), 1.0f);
+}
+
+std::string describe(std::size_t i, const Ray& ray, const Hit& got, const Hit& want) {
+  std::ostringstream out;
+  out << "ray " << i << " o=(" << ray.origin.x << "," << ray.origin.y << "," << ray.origin.z
+      << ") d=(" << ray.direction.x << "," << ray.direction.y << "," << ray.direction.z
+      << "): got prim " << got.prim << " t " << got.t << ", want prim " << want.prim << " t "
+      << want.t;
+  return out.str();
+}
+
+}  // namespace
+
+std::vector<Hit> reference_hits(const Animation& animation, float time,
+                                const std::vector<Ray>& rays) {
+  std::vector<Vec3> positions(animation.vertex_count());
+  animation.blend_positions(time, positions);
+  std::vector<Hit> hits(rays.size());
+  tbb::parallel_for(std::size_t(0), rays.size(), [&](std::size_t i) {
+    hits[i] = intersect_brute_force(animation.faces(), positions, rays[i]);
+  });
+  return hits;
+}
+
+Agreement compare_hits(const Animation& animation, float time, const Strategy& strategy,
+                       const std::vector<Ray>& rays, const std::vector<Hit>& expected) {
+  std::vector<Vec3> positions(animation.vertex_count());
+  animation.blend_positions(time, positions);
+  Agreement a;
+  a.rays = rays.size();
+  const auto note = [&](std::size_t& counter, std::size_t i, const Hit& got) {
+    if (counter++ == 0 && a.first_failure.empty())
+      a.first_failure = describe(i, rays[i], got, expected[i]);
+  };
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    const Hit got = strategy.intersect(rays[i]);
+    const Hit& want = expected[i];
+    a.hits += want.found();
+    if (strategy.occluded(rays[i]) != want.found()) note(a.occluded_mismatch, i, got);
+    if (got.found() != want.found()) {
+      note(a.hit_miss_mismatch, i, got);
+      continue;
+    }
+    if (!want.found()) continue;
+    if (!same_t(got.t, want.t)) {
+      note(a.t_mismatch, i, got);
+      continue;
+    }
+    if (got.prim == want.prim) continue;
+    // A tie: the other triangle must be hit, alone, at the reference's distance.
+    const Face& f = animation.faces()[got.prim];
+    TriangleHit alone;
+    const bool tie =
+        intersect_triangle(make_watertight_ray(rays[i]), positions[f[0]], positions[f[1]],
+                           positions[f[2]], rays[i].tmin, rays[i].tmax, alone) &&
+        same_t(alone.t, want.t);
+    if (!tie) note(a.prim_mismatch, i, got);
+  }
+  return a;
+}
+
+}  // namespace bihrt::test

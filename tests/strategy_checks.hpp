@@ -1,0 +1,39 @@
+// Comparing a strategy's hits with the brute-force reference, shared by the strategy tests.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "bihrt/animation.hpp"
+#include "bihrt/ray.hpp"
+#include "bihrt/strategy.hpp"
+
+namespace bihrt::test {
+
+/// How a strategy's answers compared with the reference's on a set of rays.
+struct Agreement {
+  std::size_t rays = 0;
+  std::size_t hits = 0;               ///< rays the reference hits
+  std::size_t hit_miss_mismatch = 0;  ///< one hits and the other misses
+  std::size_t t_mismatch = 0;         ///< both hit, t differs by more than 1e-5 relative
+  std::size_t prim_mismatch = 0;      ///< other triangle, and not an exact tie
+  std::size_t occluded_mismatch = 0;  ///< any-hit answer differs from the nearest-hit answer
+  std::string first_failure;          ///< description of the first mismatching ray
+
+  bool perfect() const {
+    return hit_miss_mismatch == 0 && t_mismatch == 0 && prim_mismatch == 0 &&
+           occluded_mismatch == 0;
+  }
+};
+
+/// The reference's hits for `rays` on the mesh blended to `time`, in parallel.
+std::vector<Hit> reference_hits(const Animation& animation, float time,
+                                const std::vector<Ray>& rays);
+
+/// Traces `rays` with `strategy` (already prepared) and compares with `expected` hits, which
+/// were computed on the mesh blended to `time`. A different triangle is accepted only if it
+/// lies at the same t (a tie), checked by intersecting that triangle alone.
+Agreement compare_hits(const Animation& animation, float time, const Strategy& strategy,
+                       const std::vector<Ray>& rays, const std::vector<Hit>& expected);
+
+}  // namespace bihrt::test
