@@ -106,4 +106,20 @@ std::size_t PrecomputedStrategy::memory_bytes() const {
   return bytes;
 }
 
+// ---- statistics --------------------------------------------------------------------------
+
+std::optional<TreeStats> bih_tree_stats(const Strategy& strategy, float time) {
+  if (const auto* eager = dynamic_cast<const EagerStrategy*>(&strategy))
+    return compute_tree_stats(eager->tree(), eager->tree().bounds);
+  if (const auto* lazy = dynamic_cast<const LazyStrategy*>(&strategy)) {
+    lazy->tree().build_all();
+    return compute_tree_stats(lazy->tree(), lazy->tree().bounds());
+  }
+  if (const auto* precomputed = dynamic_cast<const PrecomputedStrategy*>(&strategy)) {
+    const BihTree& tree = precomputed->tree(precomputed->pair_of(time));
+    return compute_tree_stats(tree, tree.bounds);
+  }
+  return std::nullopt;
+}
+
 }  // namespace bihrt

@@ -40,8 +40,10 @@ NodeSplit partition(std::span<PrimRef> refs, const NodeTask& task, int axis, Goe
     if (i >= j) break;
     std::swap(refs[i], refs[j - 1]);
   }
-  split.left = {task.begin, i, task.candidate2, left_centers, task.depth + 1};
-  split.right = {i, task.end, task.candidate2, right_centers, task.depth + 1};
+  split.left = {task.begin, i, task.candidate2, left_centers, task.region, task.depth + 1};
+  split.right = {i, task.end, task.candidate2, right_centers, task.region, task.depth + 1};
+  split.left.region.max[axis] = std::min(split.left.region.max[axis], split.clip_left);
+  split.right.region.min[axis] = std::max(split.right.region.min[axis], split.clip_right);
   return split;
 }
 
@@ -79,16 +81,25 @@ NodeSplit split_global(std::span<PrimRef> refs, const NodeTask& task) {
   return leaf();
 }
 
-/// Binned SAH over the node's centre bounds, evaluated on the children's object bounds.
-/// Returns a leaf when no split beats intersecting every triangle.
+/// Half the surface area of `region` cut to [lo, hi] along `axis` (0 if nothing is left).
+float clipped_area(BBox region, int axis, float lo, float hi) {
+  region.min[axis] = std::max(region.min[axis], lo);
+  region.max[axis] = std::min(region.max[axis], hi);
+  return region.half_area();
+}
+
+/// Binned SAH (Wald 2007) over the node's centre bounds. The cost of a child is what a BIH
+/// traversal pays for it: the node's region cut at that child's clip plane, times its triangle
+/// count, rather than the children's object boxes a BVH would use. Returns a leaf when no split
+/// beats intersecting every triangle.
 NodeSplit split_sah(std::span<PrimRef> refs, const NodeTask& task, const BihConfig& config) {
   const std::uint32_t bins = std::clamp(config.sah_bins, 2u, 64u);
   struct Bin {
-    BBox box;
+    float max_hi = -kInfinity;  ///< the left clip plane if this bin ends the left side
+    float min_lo = kInfinity;   ///< the right clip plane if this bin starts the right side
     std::uint32_t count = 0;
   };
   const BBox& centers = task.centers2;
-  BBox node_box;
   float best_cost = kInfinity;
   int best_axis = -1;
   std::uint32_t best_bin = 0;
@@ -100,32 +111,32 @@ NodeSplit split_sah(std::span<PrimRef> refs, const NodeTask& task, const BihConf
     const float scale = float(bins) / extent;
     std::fill_n(bin.begin(), bins, Bin{});
     for (std::uint32_t i = task.begin; i < task.end; ++i) {
-      const auto b = std::min(bins - 1, std::uint32_t((refs[i].center2(axis) - lo) * scale));
-      bin[b].box.extend(BBox{refs[i].lo, refs[i].hi});
-      ++bin[b].count;
+      Bin& b = bin[std::min(bins - 1, std::uint32_t((refs[i].center2(axis) - lo) * scale))];
+      b.max_hi = std::max(b.max_hi, refs[i].hi[axis]);
+      b.min_lo = std::min(b.min_lo, refs[i].lo[axis]);
+      ++b.count;
     }
-    // Sweep from the right to get the cost of every right side, then from the left.
-    BBox acc;
+    // Sweep from the right for every right side's cost, then from the left.
+    float clip = kInfinity;
     std::uint32_t count = 0;
     for (std::uint32_t b = bins - 1; b > 0; --b) {
-      acc.extend(bin[b].box);
+      clip = std::min(clip, bin[b].min_lo);
       count += bin[b].count;
-      right_cost[b] = acc.half_area() * float(count);
+      right_cost[b] = clipped_area(task.region, axis, clip, kInfinity) * float(count);
     }
-    acc = BBox{};
+    clip = -kInfinity;
     count = 0;
     for (std::uint32_t b = 1; b < bins; ++b) {
-      acc.extend(bin[b - 1].box);
+      clip = std::max(clip, bin[b - 1].max_hi);
       count += bin[b - 1].count;
       if (count == 0 || count == task.size()) continue;
-      const float cost = acc.half_area() * float(count) + right_cost[b];
+      const float cost =
+          clipped_area(task.region, axis, -kInfinity, clip) * float(count) + right_cost[b];
       if (cost < best_cost) best_cost = cost, best_axis = axis, best_bin = b;
     }
-    if (node_box.is_empty())
-      for (std::uint32_t b = 0; b < bins; ++b) node_box.extend(bin[b].box);
   }
   if (best_axis < 0) return split_global(refs, task);
-  const float area = node_box.half_area();
+  const float area = task.region.half_area();
   const float split_cost =
       config.sah_traversal_cost + (area > 0.0f ? best_cost / area : float(task.size()));
   if (split_cost >= float(task.size()) && task.size() <= 4 * config.max_leaf_size) return leaf();
@@ -147,6 +158,7 @@ NodeTask root_task(std::span<const PrimRef> refs) {
     task.candidate2.extend(r.lo * 2.0f).extend(r.hi * 2.0f);
     task.centers2.extend(r.center2());
   }
+  task.region = BBox{task.candidate2.min * 0.5f, task.candidate2.max * 0.5f};
   return task;
 }
 

@@ -9,6 +9,7 @@
 //   own time (motion blur) at no extra cost.
 #pragma once
 
+#include <optional>
 #include <string_view>
 #include <vector>
 
@@ -17,6 +18,7 @@
 #include "bihrt/bih/bih_tree.hpp"
 #include "bihrt/bih/lazy_bih.hpp"
 #include "bihrt/bih/prim_ref.hpp"
+#include "bihrt/bih/tree_stats.hpp"
 #include "bihrt/strategy.hpp"
 
 namespace bihrt {
@@ -86,6 +88,7 @@ class PrecomputedStrategy final : public Strategy {
   std::size_t memory_bytes() const override;
 
   const BihTree& tree(std::uint32_t pair) const { return trees_[pair]; }
+  std::uint32_t pair_of(float time) const { return animation_.locate(time).pair; }
 
  private:
   KeyframeTime time_of(const Ray& ray) const {
@@ -98,5 +101,10 @@ class PrecomputedStrategy final : public Strategy {
   KeyframeTime prepared_;
   double setup_ms_ = 0.0;
 };
+
+/// The statistics of the tree a BIH strategy uses for global time T (after prepare(T)): the
+/// frame's tree for eager, the fully expanded one for lazy (it expands the rest first), the
+/// pair's tree for precomputed. Nothing for strategies that are not BIHs.
+std::optional<TreeStats> bih_tree_stats(const Strategy& strategy, float time);
 
 }  // namespace bihrt

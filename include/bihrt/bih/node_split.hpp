@@ -14,12 +14,14 @@
 namespace bihrt {
 
 /// A node waiting to be built: its range of refs, the candidate box its split planes come from
-/// (the global heuristic's grid cell), the bounds of its refs' centres, and its depth. Both
-/// boxes are kept in doubled coordinates, like PrimRef::center2, so no comparison rounds.
+/// (the global heuristic's grid cell), the bounds of its refs' centres, its region (the root box
+/// cut by the clip planes above it: what a ray must cross to reach it) and its depth. The first
+/// two are kept in doubled coordinates, like PrimRef::center2, so no comparison rounds.
 struct NodeTask {
   std::uint32_t begin = 0, end = 0;
   BBox candidate2;
   BBox centers2;
+  BBox region;
   std::uint32_t depth = 0;
 
   std::uint32_t size() const { return end - begin; }

@@ -1,0 +1,97 @@
+#include "bihrt/io/ray_file.hpp"
+
+#include <bit>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+
+#include "bihrt/io/atomic_file.hpp"
+
+namespace bihrt {
+
+namespace {
+
+// The files are little-endian whatever the machine; these convert one 32-bit word.
+std::uint32_t from_little(std::uint32_t word) {
+  if constexpr (std::endian::native == std::endian::little) return word;
+  return ((word & 0xFFu) << 24) | ((word & 0xFF00u) << 8) | ((word >> 8) & 0xFF00u) | (word >> 24);
+}
+std::uint32_t to_little(std::uint32_t word) {
+  return from_little(word);
+}
+
+float load_float(const char* bytes) {
+  std::uint32_t word;
+  std::memcpy(&word, bytes, 4);
+  return std::bit_cast<float>(from_little(word));
+}
+std::uint32_t load_word(const char* bytes) {
+  std::uint32_t word;
+  std::memcpy(&word, bytes, 4);
+  return from_little(word);
+}
+void store_word(char* bytes, std::uint32_t word) {
+  word = to_little(word);
+  std::memcpy(bytes, &word, 4);
+}
+void store_float(char* bytes, float value) {
+  store_word(bytes, std::bit_cast<std::uint32_t>(value));
+}
+
+}  // namespace
+
+Result<std::vector<Ray>> read_ray_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return error_at(path.string(), 0, "cannot open ray file");
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (bytes.size() % kRayRecordBytes != 0)
+    return error_at(path.string(), 0,
+                    "size " + std::to_string(bytes.size()) +
+                        " bytes is not a multiple of 32 (8 float32 per ray: ox oy oz dx dy dz "
+                        "tmin tmax)");
+  std::vector<Ray> rays(bytes.size() / kRayRecordBytes);
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    const char* r = bytes.data() + i * kRayRecordBytes;
+    rays[i].origin = {load_float(r), load_float(r + 4), load_float(r + 8)};
+    rays[i].direction = {load_float(r + 12), load_float(r + 16), load_float(r + 20)};
+    rays[i].tmin = load_float(r + 24);
+    rays[i].tmax = load_float(r + 28);
+  }
+  return rays;
+}
+
+std::vector<char> encode_rays(std::span<const Ray> rays) {
+  std::vector<char> bytes(rays.size() * kRayRecordBytes);
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    char* r = bytes.data() + i * kRayRecordBytes;
+    const float values[8] = {rays[i].origin.x,    rays[i].origin.y,    rays[i].origin.z,
+                             rays[i].direction.x, rays[i].direction.y, rays[i].direction.z,
+                             rays[i].tmin,        rays[i].tmax};
+    for (int v = 0; v < 8; ++v) store_float(r + 4 * v, values[v]);
+  }
+  return bytes;
+}
+
+Result<void> write_hit_file(const std::filesystem::path& path, std::span<const Hit> hits) {
+  std::string bytes(hits.size() * kHitRecordBytes, '\0');
+  for (std::size_t i = 0; i < hits.size(); ++i) {
+    char* h = bytes.data() + i * kHitRecordBytes;
+    const bool found = hits[i].found();
+    store_float(h, found ? hits[i].t : kInfinity);
+    store_word(h + 4, hits[i].prim);
+    store_float(h + 8, found ? hits[i].u : 0.0f);
+    store_float(h + 12, found ? hits[i].v : 0.0f);
+  }
+  return write_file_atomically(path, bytes);
+}
+
+std::vector<Hit> decode_hits(std::span<const char> bytes) {
+  std::vector<Hit> hits(bytes.size() / kHitRecordBytes);
+  for (std::size_t i = 0; i < hits.size(); ++i) {
+    const char* h = bytes.data() + i * kHitRecordBytes;
+    hits[i] = {load_float(h), load_word(h + 4), load_float(h + 8), load_float(h + 12)};
+  }
+  return hits;
+}
+
+}  // namespace bihrt
