@@ -1,0 +1,113 @@
+// Build speed of the BIH, the per-frame cost of the eager strategy, in million triangles per
+// second, on each built-in animation: the full rebuild (blend + boxes + tree), the tree alone,
+// the lazy reset, and the one-time precomputed trees with either heuristic.
+#include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <map>
+#include <string>
+
+#include "bihrt/bih/bih_strategies.hpp"
+#include "bihrt/bih/bih_tree.hpp"
+#include "bihrt/builtin/builtin_animations.hpp"
+
+namespace bihrt {
+namespace {
+
+bool smoke() { return std::getenv("BIHRT_BENCH_SMOKE") != nullptr; }
+
+const Animation& animation(const std::string& name) {
+  static std::map<std::string, Animation> cache;
+  auto it = cache.find(name);
+  if (it == cache.end()) {
+    auto made = make_builtin_animation(name);
+    if (!made) std::abort();
+    it = cache.emplace(name, std::move(made).value()).first;
+  }
+  return it->second;
+}
+
+void report_triangles(benchmark::State& state, std::size_t triangles) {
+  state.counters["Mtris/s"] = benchmark::Counter(double(triangles) * 1e-6,
+                                                 benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["tris"] = double(triangles);
+}
+
+/// eager's prepare(T): blend, boxes, full tree.
+void eager_rebuild(benchmark::State& state, const std::string& name) {
+  const Animation& anim = animation(name);
+  EagerStrategy eager(anim, {});
+  float time = 0.0f;
+  for (auto _ : state) {
+    eager.prepare(time);
+    benchmark::DoNotOptimize(eager.tree().node_count);
+    time = time + 0.37f > anim.duration() ? 0.0f : time + 0.37f;
+  }
+  report_triangles(state, anim.triangle_count());
+  state.counters["nodes"] = double(eager.tree().node_count);
+}
+
+/// The tree alone over fixed boxes (the refs are copied back each iteration, untimed).
+void tree_only(benchmark::State& state, const std::string& name) {
+  const Animation& anim = animation(name);
+  std::vector<Vec3> positions(anim.vertex_count());
+  anim.blend_positions(0.5f, positions);
+  std::vector<PrimRef> original, refs;
+  make_prim_refs(anim.faces(), positions, original);
+  BihTree tree;
+  for (auto _ : state) {
+    state.PauseTiming();
+    refs = original;
+    state.ResumeTiming();
+    build_bih(refs, {}, tree);
+    benchmark::DoNotOptimize(tree.node_count);
+  }
+  report_triangles(state, anim.triangle_count());
+}
+
+/// The one-time cost of the precomputed strategy: all K-1 pair trees.
+void precomputed_setup(benchmark::State& state, const std::string& name, SplitHeuristic h) {
+  const Animation& anim = animation(name);
+  BihConfig config;
+  config.heuristic = h;
+  for (auto _ : state) {
+    PrecomputedStrategy precomputed(anim, config);
+    benchmark::DoNotOptimize(precomputed.memory_bytes());
+  }
+  report_triangles(state, anim.triangle_count() * anim.pair_count());
+}
+
+void register_all() {
+  std::vector<std::string> names;
+  if (smoke()) {
+    names = {"doll"};
+  } else {
+    for (const auto& info : builtin_animations()) names.emplace_back(info.name);
+  }
+  for (const std::string& name : names) {
+    benchmark::RegisterBenchmark(("eager_rebuild/" + name).c_str(), eager_rebuild, name)
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("tree_only/" + name).c_str(), tree_only, name)
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("precomputed_setup_global/" + name).c_str(), precomputed_setup,
+                                 name, SplitHeuristic::kGlobal)
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(smoke() ? 1 : 3);
+    benchmark::RegisterBenchmark(("precomputed_setup_sah/" + name).c_str(), precomputed_setup,
+                                 name, SplitHeuristic::kSah)
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(smoke() ? 1 : 3);
+  }
+}
+
+}  // namespace
+}  // namespace bihrt
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  bihrt::register_all();
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
