@@ -16,7 +16,15 @@ struct LoadedAnimation {
   float view_distance = 1.0f;  ///< default camera distance, multiple of the auto-framing one
 };
 
-/// Loads the animation named by `spec`. Errors name the file and line where there is one.
+/// Loads the animation named by `spec`:
+///  - `builtin:NAME`: the generated built-in, with its view distance;
+///  - a directory: its *.obj files in natural order of the last number in their names
+///    (frame_2 before frame_10);
+///  - a printf pattern with one integer conversion (hand_%02d.obj, %d, %04d): the files for
+///    n = 0, 1, 2, ... (or from 1 when there is no file 0) up to the first missing one;
+///  - a .obj file: a still animation of one keyframe.
+/// Every keyframe must have the first one's vertex count and faces. Errors name the file and
+/// line where there is one; of several bad keyframes, the first in order is reported.
 Result<LoadedAnimation> load_animation(std::string_view spec);
 
 }  // namespace bihrt

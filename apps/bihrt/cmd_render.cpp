@@ -1,0 +1,386 @@
+// bihrt render ANIM: ray trace one frame, or N frames spread over the whole animation, to PNG
+// (and optionally to a video through ffmpeg), with any strategy.
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "bihrt/io/animation_source.hpp"
+#include "bihrt/render/png.hpp"
+#include "bihrt/render/renderer.hpp"
+#include "bihrt/strategies.hpp"
+#include "cli.hpp"
+#include "progress.hpp"
+
+extern char** environ;
+
+namespace bihrt::cli {
+
+namespace {
+
+constexpr int kMaxImageSide = 8192;
+constexpr const char* kDefaultImage = "bihrt.png";
+constexpr const char* kDefaultFramePattern = "out/frame_%04d.png";
+
+struct RenderCommand {
+  std::string animation;
+  std::string strategy = "eager";
+  std::string size = "800x800";
+  float time = 0.0f;
+  std::size_t frames = 0;
+  std::string out;
+  bool shadows = false;
+  int ao_samples = 0;
+  std::string eye, look_at, up;
+  float fov = CameraSpec{}.fov_degrees;
+  std::string video;
+  int fps = 24;
+  unsigned threads = 0;
+  // Which options were given, for the checks that depend on it.
+  const CLI::Option* time_option = nullptr;
+  const CLI::Option* frames_option = nullptr;
+};
+
+struct ImageSize {
+  int width = 0;
+  int height = 0;
+};
+
+ImageSize parse_size(const std::string& text) {
+  const std::size_t x = text.find('x');
+  const auto side = [&](const std::string& part) {
+    std::size_t used = 0;
+    long value = -1;
+    try {
+      value = std::stol(part, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != part.size() || value < 1 || value > kMaxImageSide)
+      throw UserError("--size '" + text + "': expected WIDTHxHEIGHT, each from 1 to " +
+                      std::to_string(kMaxImageSide) + ", e.g. 800x600");
+    return static_cast<int>(value);
+  };
+  if (x == std::string::npos)
+    throw UserError("--size '" + text + "': expected WIDTHxHEIGHT, e.g. 800x600");
+  return {side(text.substr(0, x)), side(text.substr(x + 1))};
+}
+
+Vec3 parse_vec3(const std::string& text, const char* flag) {
+  Vec3 v;
+  const char* p = text.c_str();
+  for (int axis = 0; axis < 3; ++axis) {
+    char* end = nullptr;
+    v[axis] = std::strtof(p, &end);
+    const char expected = axis < 2 ? ',' : '\0';
+    if (end == p || *end != expected || !std::isfinite(v[axis]))
+      throw UserError(std::string(flag) + " '" + text + "': expected three numbers x,y,z");
+    p = end + 1;
+  }
+  return v;
+}
+
+// Frame patterns take exactly one integer conversion, %d or %0Nd (what ffmpeg's image sequence
+// reader also understands); %% is a literal percent sign. Formatting is done here rather than by
+// printf so that a user's pattern is never a printf format.
+struct FrameNumber {
+  std::size_t start = 0;  // of the conversion in the pattern
+  std::size_t length = 0;
+  int width = 0;
+};
+
+std::optional<FrameNumber> find_frame_number(const std::string& pattern) {
+  std::optional<FrameNumber> found;
+  for (std::size_t i = 0; i < pattern.size(); ++i) {
+    if (pattern[i] != '%') continue;
+    if (i + 1 < pattern.size() && pattern[i + 1] == '%') {
+      ++i;
+      continue;
+    }
+    std::size_t j = i + 1;
+    int width = 0;
+    while (j < pattern.size() && pattern[j] >= '0' && pattern[j] <= '9' && width < 100)
+      width = width * 10 + (pattern[j++] - '0');
+    if (j >= pattern.size() || pattern[j] != 'd' || found || width > 12) return std::nullopt;
+    found = FrameNumber{i, j + 1 - i, width};
+    i = j;
+  }
+  return found;
+}
+
+std::string frame_path(const std::string& pattern, const FrameNumber& number, std::size_t frame) {
+  std::string digits = std::to_string(frame);
+  if (digits.size() < std::size_t(number.width))
+    digits.insert(0, std::size_t(number.width) - digits.size(), '0');
+  std::string path;
+  for (std::size_t i = 0; i < pattern.size(); ++i) {
+    if (i == number.start) {
+      path += digits;
+      i += number.length - 1;
+    } else {
+      path += pattern[i];
+      if (pattern[i] == '%') ++i;  // "%%"
+    }
+  }
+  return path;
+}
+
+std::optional<std::filesystem::path> find_on_path(const std::string& program) {
+  const char* path = std::getenv("PATH");
+  if (path == nullptr) return std::nullopt;
+  std::string dirs = path;
+  std::size_t begin = 0;
+  while (begin <= dirs.size()) {
+    std::size_t end = dirs.find(':', begin);
+    if (end == std::string::npos) end = dirs.size();
+    const std::filesystem::path candidate =
+        std::filesystem::path(end > begin ? dirs.substr(begin, end - begin) : ".") / program;
+    if (::access(candidate.c_str(), X_OK) == 0 && !std::filesystem::is_directory(candidate))
+      return candidate;
+    begin = end + 1;
+  }
+  return std::nullopt;
+}
+
+void create_parent_directory(const std::filesystem::path& file) {
+  const std::filesystem::path parent = file.parent_path();
+  if (parent.empty()) return;
+  std::error_code error;
+  std::filesystem::create_directories(parent, error);
+  if (error) throw UserError(parent.string() + ": cannot create directory: " + error.message());
+}
+
+/// Runs ffmpeg on the frames, into a temporary file renamed onto `video` when ffmpeg succeeds,
+/// so that a failed encode leaves no partial video.
+void encode_video(const std::filesystem::path& ffmpeg, const std::string& pattern, int fps,
+                  const std::filesystem::path& video) {
+  create_parent_directory(video);
+  std::filesystem::path temporary = video;
+  // Keep the extension last: ffmpeg picks the container from it.
+  temporary.replace_filename(video.stem().string() + ".tmp" + std::to_string(::getpid()) +
+                             video.extension().string());
+  std::vector<std::string> args = {
+      ffmpeg.string(),   "-nostdin",          "-hide_banner", "-loglevel", "error",    "-y",
+      "-framerate",      std::to_string(fps), "-i",           pattern,     "-pix_fmt", "yuv420p",
+      temporary.string()};
+  std::vector<char*> argv;
+  for (std::string& arg : args) argv.push_back(arg.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (::posix_spawn(&pid, ffmpeg.c_str(), nullptr, nullptr, argv.data(), environ) != 0)
+    throw UserError(ffmpeg.string() + ": cannot start ffmpeg");
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  std::error_code ignored;
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    std::filesystem::remove(temporary, ignored);
+    throw UserError("ffmpeg failed to encode " + pattern + " into " + video.string() +
+                    " (see its messages above)");
+  }
+  std::error_code error;
+  std::filesystem::rename(temporary, video, error);
+  if (error) {
+    std::filesystem::remove(temporary, ignored);
+    throw UserError(video.string() + ": cannot write file: " + error.message());
+  }
+}
+
+std::string format_number(float value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", double(value));
+  return text;
+}
+
+float frame_time(std::size_t frame, std::size_t frames, float duration) {
+  if (frames <= 1) return 0.0f;
+  return std::min(duration, duration * float(frame) / float(frames - 1));
+}
+
+CameraSpec make_camera(const RenderCommand& command, const LoadedAnimation& loaded,
+                       ImageSize size) {
+  const float aspect = float(size.width) / float(size.height);
+  CameraSpec camera =
+      frame_bounds(loaded.animation.union_bounds(), aspect, loaded.view_distance, command.fov);
+  if (!command.eye.empty()) camera.eye = parse_vec3(command.eye, "--eye");
+  if (!command.look_at.empty()) camera.look_at = parse_vec3(command.look_at, "--look-at");
+  if (!command.up.empty()) camera.up = parse_vec3(command.up, "--up");
+  return camera;
+}
+
+double elapsed_ms(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since)
+      .count();
+}
+
+void render_single(const RenderCommand& command, Strategy& strategy, Renderer& renderer) {
+  const std::string out = command.out.empty() ? kDefaultImage : command.out;
+  const auto start = std::chrono::steady_clock::now();
+  strategy.prepare(command.time);
+  const double prepare_ms = elapsed_ms(start);
+  const FrameStats stats = renderer.render(strategy, command.time);
+  create_parent_directory(out);
+  take(write_png(renderer.image(), out));
+  std::printf(
+      "%s: %dx%d at T=%g with %s: prepare %.2f ms, trace %.2f ms, shade %.2f ms, "
+      "%llu rays, %llu of %zu pixels hit\n",
+      out.c_str(), renderer.image().width(), renderer.image().height(), double(command.time),
+      command.strategy.c_str(), prepare_ms, stats.trace_ms, stats.shade_ms,
+      static_cast<unsigned long long>(stats.rays),
+      static_cast<unsigned long long>(stats.primary_hits), renderer.prim_ids().size());
+}
+
+void render_frames(const RenderCommand& command, const FrameNumber& number, float duration,
+                   Strategy& strategy, Renderer& renderer) {
+  const std::string pattern = command.out.empty() ? kDefaultFramePattern : command.out;
+  create_parent_directory(frame_path(pattern, number, 0));
+  double prepare_ms = 0, trace_ms = 0, shade_ms = 0;
+  const auto start = std::chrono::steady_clock::now();
+  {
+    ProgressBar progress(command.frames, "render");
+    for (std::size_t frame = 0; frame < command.frames; ++frame) {
+      const float time = frame_time(frame, command.frames, duration);
+      const auto prepare_start = std::chrono::steady_clock::now();
+      strategy.prepare(time);
+      prepare_ms += elapsed_ms(prepare_start);
+      const FrameStats stats = renderer.render(strategy, time);
+      trace_ms += stats.trace_ms;
+      shade_ms += stats.shade_ms;
+      take(write_png(renderer.image(), frame_path(pattern, number, frame)));
+      progress.advance();
+    }
+  }
+  const double total_ms = elapsed_ms(start);
+  const double frames = double(command.frames);
+  std::printf(
+      "%s: %zu frames over T in [0, %g] with %s in %.2f s (%.2f fps); per frame: "
+      "prepare %.2f ms, trace %.2f ms, shade %.2f ms\n",
+      pattern.c_str(), command.frames, double(duration), command.strategy.c_str(),
+      total_ms / 1000.0, frames * 1000.0 / total_ms, prepare_ms / frames, trace_ms / frames,
+      shade_ms / frames);
+}
+
+void run_render(const RenderCommand& command) {
+  // Everything that does not need the animation is checked before loading it, so a typo fails
+  // at once rather than after a long load.
+  const ImageSize size = parse_size(command.size);
+  const bool animated = command.frames_option->count() > 0;
+  if (animated && command.time_option->count() > 0)
+    throw UserError("--time and --frames exclude each other: one image at T, or N frames");
+  if (animated && command.frames < 1) throw UserError("--frames must be at least 1");
+  if (command.ao_samples < 0) throw UserError("--ao must not be negative");
+  if (!(command.fov > 0.0f && command.fov < 180.0f))
+    throw UserError("--fov must be between 0 and 180 degrees (exclusive)");
+  if (command.fps < 1) throw UserError("--fps must be at least 1");
+  std::optional<FrameNumber> number;
+  if (animated) {
+    const std::string pattern = command.out.empty() ? kDefaultFramePattern : command.out;
+    number = find_frame_number(pattern);
+    if (!number)
+      throw UserError("--out '" + pattern +
+                      "': with --frames, give a pattern with one frame number such as %04d "
+                      "(e.g. out/frame_%04d.png)");
+  }
+  std::optional<std::filesystem::path> ffmpeg;
+  if (!command.video.empty()) {
+    if (!animated) throw UserError("--video needs --frames N: a video of one frame is an image");
+    ffmpeg = find_on_path("ffmpeg");
+    if (!ffmpeg)
+      throw UserError(
+          "--video: ffmpeg is not on PATH; install ffmpeg, or drop --video and "
+          "encode the PNG frames later");
+  }
+
+  const LoadedAnimation loaded = take(load_animation(command.animation));
+  const float duration = loaded.animation.duration();
+  if (!animated && !(command.time >= 0.0f && command.time <= duration))
+    throw UserError("--time " + format_number(command.time) + " is outside the animation, [0, " +
+                    format_number(duration) + "] (" +
+                    std::to_string(loaded.animation.keyframe_count()) + " keyframes)");
+  const std::unique_ptr<Strategy> strategy =
+      take(make_strategy(command.strategy, loaded.animation));
+  RenderOptions options;
+  options.width = size.width;
+  options.height = size.height;
+  options.shadows = command.shadows;
+  options.ao_samples = command.ao_samples;
+  options.threads = command.threads;
+  Renderer renderer =
+      take(Renderer::create(loaded.animation, make_camera(command, loaded, size), options));
+
+  if (!animated) return render_single(command, *strategy, renderer);
+  render_frames(command, *number, duration, *strategy, renderer);
+  if (ffmpeg) {
+    const std::string pattern = command.out.empty() ? kDefaultFramePattern : command.out;
+    encode_video(*ffmpeg, pattern, command.fps, command.video);
+    std::printf("%s: %zu frames at %d fps\n", command.video.c_str(), command.frames, command.fps);
+  }
+}
+
+void add_render(CLI::App& app) {
+  auto command = std::make_shared<RenderCommand>();
+  CLI::App* render = app.add_subcommand(
+      "render",
+      "Ray trace an animation to PNG: one image at time --time T (default 0), or --frames N "
+      "images spread evenly over the whole animation, T = 0 .. K-1 for K keyframes. One primary "
+      "ray per pixel, smooth normals, a headlight; shadows and ambient occlusion on request. The "
+      "camera is fixed for the whole animation and frames all of it from the front, slightly "
+      "above. Prints the time spent preparing the strategy, tracing and shading.");
+  render->add_option("animation", command->animation, kAnimationHelp)->required();
+  render
+      ->add_option(
+          "--strategy,-s", command->strategy,
+          "How the acceleration structure follows the animation: " + join_names(strategy_names()))
+      ->capture_default_str();
+  render->add_option("--size", command->size, "Image size WIDTHxHEIGHT, each 1 to 8192")
+      ->capture_default_str();
+  command->time_option =
+      render->add_option("--time,-t", command->time,
+                         "Global animation time T in keyframes, from 0 to K-1 (fractions blend "
+                         "neighbouring keyframes); default 0");
+  command->frames_option = render->add_option(
+      "--frames,-n", command->frames,
+      "Render N frames at T = i (K-1)/(N-1), i = 0..N-1, to the --out pattern, with a progress "
+      "bar on a terminal");
+  render->add_option("--out,-o", command->out,
+                     std::string("Output PNG (default ") + kDefaultImage +
+                         "); with --frames, a pattern with one frame number %d or %0Nd "
+                         "(default " +
+                         kDefaultFramePattern + "). Missing directories are created");
+  render->add_flag("--shadows", command->shadows,
+                   "Trace one shadow ray per lit pixel to a point light above and behind the "
+                   "camera");
+  render->add_option("--ao", command->ao_samples,
+                     "Ambient occlusion with N cosine-distributed rays per hit pixel, reaching "
+                     "a tenth of the scene's diagonal; 0 (default) is off");
+  render->add_option("--eye", command->eye,
+                     "Camera position x,y,z (default: auto-framed from the bounds of all "
+                     "keyframes, at the animation's view distance)");
+  render->add_option("--look-at", command->look_at,
+                     "Point x,y,z the camera looks at (default: centre of the bounds)");
+  render->add_option("--up", command->up, "Camera up direction x,y,z (default 0,1,0)");
+  render->add_option("--fov", command->fov, "Vertical field of view in degrees")
+      ->capture_default_str();
+  render->add_option("--video", command->video,
+                     "Also encode the frames into this video (e.g. out.mp4) with ffmpeg, which "
+                     "must be on PATH; needs --frames");
+  render->add_option("--fps", command->fps, "Frame rate of the --video")->capture_default_str();
+  render->add_option("--threads", command->threads,
+                     "Rendering threads; 0 (default) uses every hardware thread");
+  render->callback([command] { run_render(*command); });
+}
+
+const CommandRegistration registration(50, add_render);
+
+}  // namespace
+
+}  // namespace bihrt::cli

@@ -1,0 +1,40 @@
+// ProgressBar: one self-redrawing stderr line "label [####....] 12/48 frames  3.1 fps  ETA 0:11",
+// shown only when stderr is a terminal, so that logs and pipes stay clean.
+#pragma once
+
+#include <chrono>
+#include <cstddef>
+#include <string>
+
+namespace bihrt::cli {
+
+class ProgressBar {
+ public:
+  /// `unit` names what is counted ("frames").
+  ProgressBar(std::size_t total, std::string label, std::string unit = "frames");
+  /// Ends the line if anything was drawn, so that an error message starts on a line of its own.
+  ~ProgressBar();
+  ProgressBar(const ProgressBar&) = delete;
+  ProgressBar& operator=(const ProgressBar&) = delete;
+
+  /// Counts `count` more items done and redraws, at most ten times a second (and always for
+  /// the last item).
+  void advance(std::size_t count = 1);
+
+  bool enabled() const { return enabled_; }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  void draw();
+
+  std::size_t total_;
+  std::size_t done_ = 0;
+  std::string label_;
+  std::string unit_;
+  bool enabled_;
+  bool drawn_ = false;
+  Clock::time_point start_;
+  Clock::time_point last_draw_;
+};
+
+}  // namespace bihrt::cli

@@ -1,0 +1,141 @@
+// Renderer: one primary ray per pixel through any Strategy, shaded with smooth normals, a
+// headlight, optional shadows and optional ambient occlusion.
+//
+// A frame has two timed phases, each over all tiles in parallel: trace (generate the primary
+// rays of a tile and hand them to Strategy::intersect as one batch, so that packet strategies
+// can trace packets) and shade (blend the normals to the frame's time, shade the hits, trace
+// the shadow and occlusion rays through Strategy::occluded in batches). The renderer owns every
+// buffer it needs and reuses it frame after frame: nothing is allocated per frame.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "bihrt/animation.hpp"
+#include "bihrt/ray.hpp"
+#include "bihrt/render/camera.hpp"
+#include "bihrt/render/image.hpp"
+#include "bihrt/render/shading.hpp"
+#include "bihrt/render/tile_scheduler.hpp"
+#include "bihrt/result.hpp"
+#include "bihrt/strategy.hpp"
+
+namespace bihrt {
+
+struct RenderOptions {
+  int width = 800;
+  int height = 800;
+  bool shadows = false;  ///< one shadow ray per lit hit pixel towards the key light
+  int ao_samples = 0;    ///< ambient occlusion rays per hit pixel; 0: no ambient occlusion
+  /// Length of the occlusion rays as a fraction of the diagonal of the animation's union bounds:
+  /// long enough to darken creases, short enough that a closed room is not black.
+  float ao_distance = 0.1f;
+  /// A tile is one intersect() batch: 256 rays amortise the virtual call and give packet
+  /// strategies square blocks of coherent rays.
+  int tile_width = 16;
+  int tile_height = 16;
+  unsigned threads = 0;  ///< 0: one per hardware thread
+  SchedulerKind scheduler = SchedulerKind::tbb;
+};
+
+/// What one render() call did, for `bihrt bench`.
+struct FrameStats {
+  double trace_ms = 0.0;           ///< primary rays of the whole frame
+  double shade_ms = 0.0;           ///< normal blending, shading, shadow and occlusion rays
+  std::uint64_t rays = 0;          ///< primary + shadow + occlusion rays traced
+  std::uint64_t primary_hits = 0;  ///< pixels whose primary ray hit a triangle
+  /// Order-independent hash of every pixel's primary hit triangle (prim_checksum of
+  /// prim_ids()): strategies that hit the same triangle in every pixel give the same value.
+  std::uint64_t checksum = 0;
+};
+
+/// One pixel's share of the checksum: a 64-bit mix of its index and its triangle (kNoPrim for
+/// a miss, so that a hit turning into a miss changes the sum too).
+std::uint64_t pixel_checksum(std::uint32_t pixel, std::uint32_t prim);
+
+/// The sum of pixel_checksum over row-major per-pixel triangle ids.
+std::uint64_t prim_checksum(std::span<const std::uint32_t> prim_ids);
+
+class Renderer {
+ public:
+  /// A renderer of `animation` (which must outlive it) seen through `camera`. Errors: a bad
+  /// camera or image size, tile sizes or AO settings that are not positive.
+  static Result<Renderer> create(const Animation& animation, const CameraSpec& camera,
+                                 const RenderOptions& options);
+
+  /// Renders global time T through `strategy`, which the caller has already prepared for T
+  /// (so that building is timed apart from tracing). Every ray carries ray.time = T.
+  FrameStats render(const Strategy& strategy, float time);
+
+  /// The last frame.
+  const Image& image() const { return image_; }
+  /// The last frame's primary hit triangle per pixel, row-major, kNoPrim for a miss.
+  std::span<const std::uint32_t> prim_ids() const { return prim_ids_; }
+
+  const PinholeCamera& camera() const { return camera_; }
+  const RenderOptions& options() const { return options_; }
+  /// The key light: above and behind the eye, the point shadow rays aim at.
+  Vec3 key_light() const { return key_light_; }
+
+ private:
+  // A rectangle of pixels; its hits are stored contiguously from `first`, row-major inside it.
+  struct Tile {
+    int x0 = 0, y0 = 0, width = 0, height = 0;
+    std::size_t first = 0;
+  };
+  // A hit pixel being shaded.
+  struct SurfacePoint {
+    int x = 0, y = 0;
+    Vec3 origin;     // the hit point, offset so that secondary rays miss their own triangle
+    Vec3 normal;     // smooth (interpolated vertex normals), unit, facing the eye
+    Vec3 geometric;  // of the hit triangle at the frame's time, unit, facing the eye
+    Vec3 to_light;
+    ShadingTerms terms;
+  };
+  // Scratch of one worker slot, sized for one tile.
+  struct Slot {
+    std::vector<Ray> rays;
+    std::vector<std::uint8_t> occluded;
+    std::vector<std::uint32_t> owner;  // surface index of each secondary ray
+    std::vector<SurfacePoint> surfaces;
+  };
+  // Per-tile counters, padded so that neighbouring tiles' threads do not share a cache line.
+  struct alignas(64) TileTally {
+    std::uint64_t secondary_rays = 0;
+    std::uint64_t hits = 0;
+    std::uint64_t checksum = 0;
+  };
+
+  Renderer(const Animation& animation, const PinholeCamera& camera, const RenderOptions& options);
+
+  void trace_tile(const Strategy& strategy, std::size_t tile, Slot& slot);
+  void shade_tile(const Strategy& strategy, std::size_t tile, Slot& slot);
+  SurfacePoint surface_point(int x, int y, const Hit& hit) const;
+  void trace_shadow_rays(const Strategy& strategy, Slot& slot, std::size_t count,
+                         TileTally& tally) const;
+  void trace_occlusion_rays(const Strategy& strategy, Slot& slot, std::size_t count,
+                            TileTally& tally) const;
+
+  const Animation* animation_;
+  PinholeCamera camera_;
+  RenderOptions options_;
+  std::unique_ptr<TileScheduler> scheduler_;
+  float time_ = 0.0f;
+  KeyframeTime keyframe_time_;
+  float surface_offset_ = 0.0f;      // along the normal, relative to the scene size
+  float occlusion_distance_ = 0.0f;  // in scene units
+  Vec3 key_light_;
+
+  std::vector<Tile> tiles_;
+  std::vector<Slot> slots_;
+  std::vector<TileTally> tallies_;
+  std::vector<Hit> hits_;  // tile by tile, see Tile::first
+  std::vector<std::uint32_t> prim_ids_;
+  std::vector<Vec3> normals_;     // vertex normals blended to the frame's time
+  std::vector<Rgb8> background_;  // per row: the gradient costs three divisions per pixel
+  Image image_;
+};
+
+}  // namespace bihrt

@@ -1,0 +1,255 @@
+#include "bihrt/render/renderer.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <chrono>
+
+namespace bihrt {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double milliseconds(Clock::time_point from, Clock::time_point to) {
+  return std::chrono::duration<double, std::milli>(to - from).count();
+}
+
+// Steele et al.'s SplitMix64 finaliser: every input bit affects every output bit, so sums of
+// mixed values do not cancel the way sums of raw (pixel, prim) pairs would.
+std::uint64_t split_mix64(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+Result<void> validate(const RenderOptions& options) {
+  if (options.tile_width <= 0 || options.tile_height <= 0)
+    return Error{"tile size " + std::to_string(options.tile_width) + "x" +
+                 std::to_string(options.tile_height) + " is not positive"};
+  if (options.ao_samples < 0)
+    return Error{"ambient occlusion samples " + std::to_string(options.ao_samples) +
+                 " is negative"};
+  if (options.ao_samples > 0 && !(options.ao_distance > 0.0f))
+    return Error{"ambient occlusion distance must be positive"};
+  return {};
+}
+
+}  // namespace
+
+std::uint64_t pixel_checksum(std::uint32_t pixel, std::uint32_t prim) {
+  return split_mix64((std::uint64_t{pixel} << 32) | prim);
+}
+
+std::uint64_t prim_checksum(std::span<const std::uint32_t> prim_ids) {
+  std::uint64_t sum = 0;
+  for (std::size_t i = 0; i < prim_ids.size(); ++i)
+    sum += pixel_checksum(static_cast<std::uint32_t>(i), prim_ids[i]);
+  return sum;
+}
+
+Result<Renderer> Renderer::create(const Animation& animation, const CameraSpec& camera,
+                                  const RenderOptions& options) {
+  if (auto valid = validate(options); !valid) return valid.error();
+  auto pinhole = PinholeCamera::create(camera, options.width, options.height);
+  if (!pinhole) return pinhole.error();
+  return Renderer(animation, *pinhole, options);
+}
+
+Renderer::Renderer(const Animation& animation, const PinholeCamera& camera,
+                   const RenderOptions& options)
+    : animation_(&animation),
+      camera_(camera),
+      options_(options),
+      scheduler_(make_tile_scheduler(options.scheduler, options.threads)) {
+  const float diagonal = std::max(animation.union_bounds().diagonal(), 1e-6f);
+  // Far above the rounding error of a hit point (~1e-7 of its coordinates), far below any
+  // feature a renderer at these resolutions can show.
+  surface_offset_ = 1e-4f * diagonal;
+  occlusion_distance_ = options.ao_distance * diagonal;
+  const float view_distance = length(camera.spec().look_at - camera.spec().eye);
+  key_light_ =
+      camera.spec().eye +
+      (camera.up() * 0.6f - camera.forward() * 0.3f + camera.right() * 0.3f) * view_distance;
+
+  const int width = options.width;
+  const int height = options.height;
+  std::size_t first = 0;
+  for (int y0 = 0; y0 < height; y0 += options.tile_height)
+    for (int x0 = 0; x0 < width; x0 += options.tile_width) {
+      const Tile tile{x0, y0, std::min(options.tile_width, width - x0),
+                      std::min(options.tile_height, height - y0), first};
+      first += std::size_t(tile.width) * std::size_t(tile.height);
+      tiles_.push_back(tile);
+    }
+  const std::size_t tile_pixels =
+      std::size_t(options.tile_width) * std::size_t(options.tile_height);
+  slots_.resize(scheduler_->slot_count());
+  for (Slot& slot : slots_) {
+    slot.rays.resize(tile_pixels);
+    slot.occluded.resize(tile_pixels);
+    slot.owner.resize(tile_pixels);
+    slot.surfaces.resize(tile_pixels);
+  }
+  tallies_.resize(tiles_.size());
+  hits_.resize(first);
+  prim_ids_.resize(first, kNoPrim);
+  normals_.resize(animation.vertex_count());
+  image_ = Image(width, height);
+  background_.resize(std::size_t(height));
+  for (int y = 0; y < height; ++y) background_[std::size_t(y)] = background_colour(y, height);
+}
+
+FrameStats Renderer::render(const Strategy& strategy, float time) {
+  time_ = time;
+  keyframe_time_ = animation_->locate(time);
+  FrameStats stats;
+  const auto start = Clock::now();
+  auto trace = [&](std::size_t tile, std::size_t slot) {
+    assert(slot < slots_.size());
+    trace_tile(strategy, tile, slots_[slot]);
+  };
+  scheduler_->for_each_tile(tiles_.size(), trace);
+  const auto traced = Clock::now();
+
+  animation_->blend_normals(time, normals_);
+  auto shade = [&](std::size_t tile, std::size_t slot) {
+    assert(slot < slots_.size());
+    shade_tile(strategy, tile, slots_[slot]);
+  };
+  scheduler_->for_each_tile(tiles_.size(), shade);
+  const auto shaded = Clock::now();
+
+  stats.trace_ms = milliseconds(start, traced);
+  stats.shade_ms = milliseconds(traced, shaded);
+  stats.rays = hits_.size();
+  for (const TileTally& tally : tallies_) {
+    stats.rays += tally.secondary_rays;
+    stats.primary_hits += tally.hits;
+    stats.checksum += tally.checksum;
+  }
+  return stats;
+}
+
+void Renderer::trace_tile(const Strategy& strategy, std::size_t index, Slot& slot) {
+  const Tile& tile = tiles_[index];
+  const std::size_t count = std::size_t(tile.width) * std::size_t(tile.height);
+  std::size_t i = 0;
+  for (int y = tile.y0; y < tile.y0 + tile.height; ++y)
+    for (int x = tile.x0; x < tile.x0 + tile.width; ++x)
+      slot.rays[i++] = camera_.primary_ray(x, y, time_);
+  strategy.intersect(std::span<const Ray>(slot.rays.data(), count),
+                     std::span<Hit>(hits_.data() + tile.first, count));
+}
+
+void Renderer::shade_tile(const Strategy& strategy, std::size_t index, Slot& slot) {
+  const Tile& tile = tiles_[index];
+  TileTally& tally = tallies_[index];
+  tally = {};
+  const int width = image_.width();
+  const Hit* hit = hits_.data() + tile.first;
+  std::size_t surfaces = 0;
+  for (int y = tile.y0; y < tile.y0 + tile.height; ++y)
+    for (int x = tile.x0; x < tile.x0 + tile.width; ++x, ++hit) {
+      const auto pixel = static_cast<std::uint32_t>(y * width + x);
+      prim_ids_[pixel] = hit->prim;
+      tally.checksum += pixel_checksum(pixel, hit->prim);
+      if (!hit->found()) {
+        image_.at(x, y) = background_[std::size_t(y)];
+        continue;
+      }
+      ++tally.hits;
+      slot.surfaces[surfaces++] = surface_point(x, y, *hit);
+    }
+  if (options_.shadows) trace_shadow_rays(strategy, slot, surfaces, tally);
+  if (options_.ao_samples > 0) trace_occlusion_rays(strategy, slot, surfaces, tally);
+  for (std::size_t s = 0; s < surfaces; ++s) {
+    const SurfacePoint& surface = slot.surfaces[s];
+    image_.at(surface.x, surface.y) = to_rgb8(shade(surface.terms));
+  }
+}
+
+Renderer::SurfacePoint Renderer::surface_point(int x, int y, const Hit& hit) const {
+  const Ray ray = camera_.primary_ray(x, y, time_);
+  const Face& face = animation_->faces()[hit.prim];
+  const auto facing_eye = [&](Vec3 n) { return dot(n, ray.direction) > 0.0f ? -n : n; };
+  // Normals that cancel out (a fold in the mesh, a degenerate triangle) have no direction: look
+  // at the eye instead.
+  const auto or_towards_eye = [&](Vec3 n) { return dot(n, n) > 0.5f ? n : -ray.direction; };
+
+  // Only the three corners are blended: the whole mesh at T is the strategy's business.
+  const auto start = animation_->pair_start(keyframe_time_.pair);
+  const auto end = animation_->pair_end(keyframe_time_.pair);
+  const auto corner = [&](int k) { return lerp(start[face[k]], end[face[k]], keyframe_time_.t); };
+  const Vec3 c0 = corner(0);
+  const Vec3 geometric =
+      facing_eye(or_towards_eye(normalize(cross(corner(1) - c0, corner(2) - c0))));
+  const Vec3 smooth = normalize((1.0f - hit.u - hit.v) * normals_[face[0]] +
+                                hit.u * normals_[face[1]] + hit.v * normals_[face[2]]);
+
+  SurfacePoint surface;
+  surface.x = x;
+  surface.y = y;
+  surface.normal = facing_eye(or_towards_eye(smooth));
+  surface.geometric = geometric;
+  // Offset along the geometric normal: the smooth one may point into a neighbouring triangle.
+  surface.origin = ray.origin + hit.t * ray.direction + geometric * surface_offset_;
+  surface.to_light = key_light_ - surface.origin;
+  surface.terms.headlight = std::max(0.0f, -dot(surface.normal, ray.direction));
+  surface.terms.key = std::max(0.0f, dot(surface.normal, normalize(surface.to_light)));
+  return surface;
+}
+
+void Renderer::trace_shadow_rays(const Strategy& strategy, Slot& slot, std::size_t count,
+                                 TileTally& tally) const {
+  // A point whose normal faces away from the light is unlit whatever lies between, and one
+  // whose triangle does is shadowed by that triangle: no ray needed for either.
+  std::size_t rays = 0;
+  for (std::size_t s = 0; s < count; ++s) {
+    SurfacePoint& surface = slot.surfaces[s];
+    if (surface.terms.key <= 0.0f) continue;
+    if (dot(surface.to_light, surface.geometric) <= 0.0f) {
+      surface.terms.visibility = 0.0f;
+      continue;
+    }
+    Ray& ray = slot.rays[rays];
+    ray = Ray{surface.origin, surface.to_light, 0.0f, 1.0f, time_};
+    slot.owner[rays++] = static_cast<std::uint32_t>(s);
+  }
+  strategy.occluded(std::span<const Ray>(slot.rays.data(), rays),
+                    std::span<std::uint8_t>(slot.occluded.data(), rays));
+  for (std::size_t r = 0; r < rays; ++r)
+    if (slot.occluded[r]) slot.surfaces[slot.owner[r]].terms.visibility = 0.0f;
+  tally.secondary_rays += rays;
+}
+
+void Renderer::trace_occlusion_rays(const Strategy& strategy, Slot& slot, std::size_t count,
+                                    TileTally& tally) const {
+  const int width = image_.width();
+  std::vector<SurfacePoint>& surfaces = slot.surfaces;
+  for (std::size_t s = 0; s < count; ++s) surfaces[s].terms.ambient_occlusion = 0.0f;
+  // One batch per sample keeps the scratch at one ray per pixel whatever the sample count.
+  for (int sample = 0; sample < options_.ao_samples; ++sample) {
+    for (std::size_t s = 0; s < count; ++s) {
+      const SurfacePoint& surface = surfaces[s];
+      const auto pixel = static_cast<std::uint32_t>(surface.y * width + surface.x);
+      const auto index = static_cast<std::uint32_t>(sample);
+      Vec3 direction = cosine_hemisphere(surface.normal, hash_to_unit(pixel, index, 0),
+                                         hash_to_unit(pixel, index, 1));
+      // Around the smooth normal, part of the hemisphere lies below the triangle itself:
+      // mirror such directions back above it rather than count the triangle as an occluder.
+      const float below = dot(direction, surface.geometric);
+      if (below < 0.0f) direction -= (2.0f * below) * surface.geometric;
+      slot.rays[s] = Ray{surface.origin, direction, 0.0f, occlusion_distance_, time_};
+    }
+    strategy.occluded(std::span<const Ray>(slot.rays.data(), count),
+                      std::span<std::uint8_t>(slot.occluded.data(), count));
+    for (std::size_t s = 0; s < count; ++s)
+      if (!slot.occluded[s]) surfaces[s].terms.ambient_occlusion += 1.0f;
+  }
+  const float scale = 1.0f / static_cast<float>(options_.ao_samples);
+  for (std::size_t s = 0; s < count; ++s) surfaces[s].terms.ambient_occlusion *= scale;
+  tally.secondary_rays += count * std::size_t(options_.ao_samples);
+}
+
+}  // namespace bihrt
