@@ -1,0 +1,53 @@
+#include "strategy_options.hpp"
+
+#include "bihrt/bih/traversal.hpp"
+#include "bihrt/strategies.hpp"
+#include "cli.hpp"
+#if BIHRT_WITH_EMBREE
+#include "bihrt/embree/embree_strategies.hpp"
+#endif
+
+namespace bihrt::cli {
+
+std::vector<std::string> all_strategy_names() {
+  std::vector<std::string> names;
+  for (std::string_view n : strategy_names()) names.emplace_back(n);
+#if BIHRT_WITH_EMBREE
+  for (std::string_view n : embree_strategy_names()) names.emplace_back(n);
+#endif
+  return names;
+}
+
+void add_strategy_options(CLI::App& command, StrategyOptions& options, bool with_strategy) {
+  if (with_strategy) {
+    std::string known;
+    for (const std::string& n : all_strategy_names()) known += (known.empty() ? "" : ", ") + n;
+    command
+        .add_option("-s,--strategy", options.strategy,
+                    "How the acceleration structure follows the animation: " + known +
+                        ". eager rebuilds the BIH every frame, lazy builds a node when a ray "
+                        "first reaches it, precomputed builds one tree per keyframe pair once "
+                        "(precomputed-sah: with SAH splits)")
+        ->check(CLI::IsMember(all_strategy_names()))
+        ->capture_default_str();
+  }
+  command.add_option("--leaf-size", options.bih.max_leaf_size, "Most triangles in a BIH leaf")
+      ->check(CLI::Range(1u, 64u))
+      ->capture_default_str();
+  command
+      .add_option("--max-depth", options.bih.max_depth,
+                  "Deepest BIH level; deeper nodes become leaves")
+      ->check(CLI::Range(1u, kMaxTraversalDepth - 1))
+      ->capture_default_str();
+}
+
+std::unique_ptr<Strategy> make_any_strategy(const std::string& name, const Animation& animation,
+                                            const BihConfig& config) {
+#if BIHRT_WITH_EMBREE
+  for (std::string_view n : embree_strategy_names())
+    if (n == name) return take(make_embree_strategy(name, animation));
+#endif
+  return take(make_strategy(name, animation, config));
+}
+
+}  // namespace bihrt::cli

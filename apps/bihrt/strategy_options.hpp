@@ -1,0 +1,30 @@
+// The options every command that traces shares: which strategy, and how its trees are built.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "bihrt/animation.hpp"
+#include "bihrt/bih/bih_config.hpp"
+#include "bihrt/strategy.hpp"
+
+namespace bihrt::cli {
+
+struct StrategyOptions {
+  std::string strategy = "eager";
+  BihConfig bih;
+};
+
+/// Names accepted by --strategy: bihrt's, then Embree's when built with it.
+std::vector<std::string> all_strategy_names();
+
+/// Adds --leaf-size, --max-depth (and, with `with_strategy`, --strategy) to a command.
+void add_strategy_options(CLI::App& command, StrategyOptions& options, bool with_strategy = true);
+
+/// Makes the strategy `name` over `animation`; an unknown name or a failure is a UserError.
+std::unique_ptr<Strategy> make_any_strategy(const std::string& name, const Animation& animation,
+                                            const BihConfig& config);
+
+}  // namespace bihrt::cli
