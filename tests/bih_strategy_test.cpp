@@ -40,6 +40,8 @@ void expect_all_strategies_match(const Animation& animation, std::vector<float> 
                                << a.prim_mismatch << " prim, " << a.occluded_mismatch
                                << " occluded mismatches of " << a.rays
                                << "; first: " << a.first_failure;
+      // Ties go to the lowest triangle index in every tree, as in the reference.
+      EXPECT_EQ(a.tie_differences, 0u) << strategy->name() << " at T=" << time;
       EXPECT_GT(a.hits, rays_per_time / 10) << "too few hits to be a meaningful test";
     }
   }

@@ -69,7 +69,10 @@ Agreement compare_hits(const Animation& animation, float time, const Strategy& s
         intersect_triangle(make_watertight_ray(rays[i]), positions[f[0]], positions[f[1]],
                            positions[f[2]], rays[i].tmin, rays[i].tmax, alone) &&
         same_t(alone.t, want.t);
-    if (!tie) note(a.prim_mismatch, i, got);
+    if (tie)
+      ++a.tie_differences;
+    else
+      note(a.prim_mismatch, i, got);
   }
   return a;
 }

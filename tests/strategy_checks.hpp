@@ -17,6 +17,7 @@ struct Agreement {
   std::size_t hit_miss_mismatch = 0;  ///< one hits and the other misses
   std::size_t t_mismatch = 0;         ///< both hit, t differs by more than 1e-5 relative
   std::size_t prim_mismatch = 0;      ///< other triangle, and not an exact tie
+  std::size_t tie_differences = 0;    ///< other triangle at exactly the reference's t
   std::size_t occluded_mismatch = 0;  ///< any-hit answer differs from the nearest-hit answer
   std::string first_failure;          ///< description of the first mismatching ray
 

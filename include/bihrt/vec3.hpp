@@ -14,6 +14,15 @@ struct Vec3 {
   constexpr explicit Vec3(float s) : x(s), y(s), z(s) {}
 
   constexpr float operator[](int axis) const { return axis == 0 ? x : (axis == 1 ? y : z); }
+  /// The component of a compile-time axis: a plain load in hot loops, where the branches of
+  /// operator[] would cost more than the work.
+  template <int kAxis>
+  constexpr float get() const {
+    static_assert(kAxis >= 0 && kAxis < 3);
+    if constexpr (kAxis == 0) return x;
+    if constexpr (kAxis == 1) return y;
+    return z;
+  }
   constexpr float& operator[](int axis) { return axis == 0 ? x : (axis == 1 ? y : z); }
 
   constexpr Vec3 operator-() const { return {-x, -y, -z}; }

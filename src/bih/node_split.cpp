@@ -15,67 +15,111 @@ NodeSplit leaf() {
   return NodeSplit{};
 }
 
-/// Partitions refs[task.begin, task.end) by `goes_left` and gathers what the children need:
-/// the clip planes and the centre bounds of each side.
-template <class GoesLeft>
-NodeSplit partition(std::span<PrimRef> refs, const NodeTask& task, int axis, GoesLeft goes_left) {
-  NodeSplit split;
-  split.is_leaf = false;
-  split.axis = axis;
-  split.clip_left = -kInfinity;
-  split.clip_right = kInfinity;
-  BBox left_centers, right_centers;
-  std::uint32_t i = task.begin, j = task.end;
+/// Partitions refs[task.begin, task.end) by `goes_left(doubled centre along kAxis)` and
+/// gathers the clip planes. The axis is a template parameter so that the loop, the hot spot of
+/// every rebuild, reads one float per ref at a fixed offset.
+template <int kAxis, class GoesLeft>
+NodeSplit partition_on_axis(std::span<PrimRef> refs, const NodeTask& task, GoesLeft goes_left) {
+  float clip_left = -kInfinity, clip_right = kInfinity;
+  PrimRef* i = refs.data() + task.begin;
+  PrimRef* j = refs.data() + task.end;
   for (;;) {
-    while (i < j && goes_left(refs[i])) {
-      split.clip_left = std::max(split.clip_left, refs[i].hi[axis]);
-      left_centers.extend(refs[i].center2());
+    while (i < j && goes_left(i->lo.template get<kAxis>() + i->hi.template get<kAxis>())) {
+      clip_left = std::max(clip_left, i->hi.template get<kAxis>());
       ++i;
     }
-    while (i < j && !goes_left(refs[j - 1])) {
-      split.clip_right = std::min(split.clip_right, refs[j - 1].lo[axis]);
-      right_centers.extend(refs[j - 1].center2());
+    while (i < j &&
+           !goes_left((j - 1)->lo.template get<kAxis>() + (j - 1)->hi.template get<kAxis>())) {
+      clip_right = std::min(clip_right, (j - 1)->lo.template get<kAxis>());
       --j;
     }
     if (i >= j) break;
-    std::swap(refs[i], refs[j - 1]);
+    std::swap(*i, *(j - 1));
   }
-  split.left = {task.begin, i, task.candidate2, left_centers, task.region, task.depth + 1};
-  split.right = {i, task.end, task.candidate2, right_centers, task.region, task.depth + 1};
-  split.left.region.max[axis] = std::min(split.left.region.max[axis], split.clip_left);
-  split.right.region.min[axis] = std::max(split.right.region.min[axis], split.clip_right);
+  const auto middle = static_cast<std::uint32_t>(i - refs.data());
+  NodeSplit split;
+  if (middle == task.begin || middle == task.end) return split;  // one side empty: no split
+  split.is_leaf = false;
+  split.axis = kAxis;
+  split.clip_left = clip_left;
+  split.clip_right = clip_right;
+  split.left = {task.begin, middle, task.candidate2, task.region, task.depth + 1};
+  split.right = {middle, task.end, task.candidate2, task.region, task.depth + 1};
+  split.left.region.max[kAxis] = std::min(split.left.region.max[kAxis], clip_left);
+  split.right.region.min[kAxis] = std::max(split.right.region.min[kAxis], clip_right);
   return split;
+}
+
+/// partition_on_axis for an axis known at run time. A result with is_leaf set means every ref
+/// went to one side (and the range is unchanged).
+template <class GoesLeft>
+NodeSplit partition(std::span<PrimRef> refs, const NodeTask& task, int axis, GoesLeft goes_left) {
+  switch (axis) {
+    case 0:
+      return partition_on_axis<0>(refs, task, goes_left);
+    case 1:
+      return partition_on_axis<1>(refs, task, goes_left);
+    default:
+      return partition_on_axis<2>(refs, task, goes_left);
+  }
+}
+
+/// Bounds of the doubled centres of the task's refs.
+BBox center_bounds(std::span<const PrimRef> refs, const NodeTask& task) {
+  BBox centers;
+  for (std::uint32_t i = task.begin; i < task.end; ++i) centers.extend(refs[i].center2());
+  return centers;
 }
 
 bool is_point(const BBox& box) {
   return box.min == box.max;
 }
 
+/// The plane halving the candidate box on its longest axis.
+struct GlobalPlane {
+  int axis;
+  float plane;
+};
+GlobalPlane halve(const BBox& candidate) {
+  const int axis = largest_axis(candidate.extent());
+  return {axis, 0.5f * (candidate.min[axis] + candidate.max[axis])};
+}
+
+/// Partitions at `p`, recording the halves of the candidate box in the children.
+NodeSplit split_at(std::span<PrimRef> refs, const NodeTask& task, const GlobalPlane& p) {
+  NodeSplit split = partition(refs, task, p.axis, [plane = p.plane](float c) { return c < plane; });
+  if (split.is_leaf) return split;
+  split.left.candidate2.max[p.axis] = p.plane;
+  split.right.candidate2.min[p.axis] = p.plane;
+  return split;
+}
+
 /// The global heuristic (Wächter & Keller 2006, sec. 2.1): the plane halves the candidate box
-/// on its longest axis. A plane that would leave a side empty is not emitted as a node; the
-/// candidate box shrinks to the occupied half instead. Knowing the centre bounds makes that
-/// check arithmetic, so each node is partitioned exactly once.
+/// on its longest axis. A plane that leaves a side empty is not emitted as a node: the
+/// candidate box shrinks to the occupied half instead. Rather than partitioning once per
+/// shrink, the centre bounds (gathered only when a first try fails) tell arithmetically how
+/// far to shrink, so a node costs at most three passes over its refs and usually one.
 NodeSplit split_global(std::span<PrimRef> refs, const NodeTask& task) {
-  if (is_point(task.centers2)) return leaf();
-  BBox candidate = task.candidate2;
-  const BBox& centers = task.centers2;
+  const GlobalPlane first = halve(task.candidate2);
+  if (!(first.plane > task.candidate2.min[first.axis] &&
+        first.plane < task.candidate2.max[first.axis]))
+    return leaf();  // float precision exhausted
+  if (NodeSplit split = split_at(refs, task, first); !split.is_leaf) return split;
+
+  const BBox centers = center_bounds(refs, task);
+  if (is_point(centers)) return leaf();  // coincident centres: no plane separates them
+  NodeTask shrunk = task;
+  BBox& candidate = shrunk.candidate2;
   // Each round halves one extent; float precision ends any sequence long before this.
   for (int round = 0; round < 1024; ++round) {
-    const int axis = largest_axis(candidate.extent());
-    const float plane = 0.5f * (candidate.min[axis] + candidate.max[axis]);
-    if (!(plane > candidate.min[axis] && plane < candidate.max[axis])) return leaf();
-    if (centers.max[axis] < plane) {
-      candidate.max[axis] = plane;
-    } else if (centers.min[axis] >= plane) {
-      candidate.min[axis] = plane;
+    const GlobalPlane p = halve(candidate);
+    if (!(p.plane > candidate.min[p.axis] && p.plane < candidate.max[p.axis])) return leaf();
+    if (centers.max[p.axis] < p.plane) {
+      candidate.max[p.axis] = p.plane;
+    } else if (centers.min[p.axis] >= p.plane) {
+      candidate.min[p.axis] = p.plane;
     } else {
-      NodeTask shrunk = task;
-      shrunk.candidate2 = candidate;
-      NodeSplit split =
-          partition(refs, shrunk, axis, [&](const PrimRef& r) { return r.center2(axis) < plane; });
-      split.left.candidate2.max[axis] = plane;
-      split.right.candidate2.min[axis] = plane;
-      return split;
+      return split_at(refs, shrunk, p);  // both sides hold a centre: cannot fail
     }
   }
   return leaf();
@@ -99,7 +143,7 @@ NodeSplit split_sah(std::span<PrimRef> refs, const NodeTask& task, const BihConf
     float min_lo = kInfinity;   ///< the right clip plane if this bin starts the right side
     std::uint32_t count = 0;
   };
-  const BBox& centers = task.centers2;
+  const BBox centers = center_bounds(refs, task);
   float best_cost = kInfinity;
   int best_axis = -1;
   std::uint32_t best_bin = 0;
@@ -144,8 +188,8 @@ NodeSplit split_sah(std::span<PrimRef> refs, const NodeTask& task, const BihConf
   const float lo = centers.min[axis];
   const float scale = float(bins) / (centers.max[axis] - lo);
   // Partition by the same bin function that scored the split, so both sides are non-empty.
-  return partition(refs, task, axis, [&](const PrimRef& r) {
-    return std::min(bins - 1, std::uint32_t((r.center2(axis) - lo) * scale)) < best_bin;
+  return partition(refs, task, axis, [&](float center2) {
+    return std::min(bins - 1, std::uint32_t((center2 - lo) * scale)) < best_bin;
   });
 }
 
@@ -156,7 +200,6 @@ NodeTask root_task(std::span<const PrimRef> refs) {
   task.end = static_cast<std::uint32_t>(refs.size());
   for (const PrimRef& r : refs) {
     task.candidate2.extend(r.lo * 2.0f).extend(r.hi * 2.0f);
-    task.centers2.extend(r.center2());
   }
   task.region = BBox{task.candidate2.min * 0.5f, task.candidate2.max * 0.5f};
   return task;

@@ -14,13 +14,12 @@
 namespace bihrt {
 
 /// A node waiting to be built: its range of refs, the candidate box its split planes come from
-/// (the global heuristic's grid cell), the bounds of its refs' centres, its region (the root box
-/// cut by the clip planes above it: what a ray must cross to reach it) and its depth. The first
-/// two are kept in doubled coordinates, like PrimRef::center2, so no comparison rounds.
+/// (the global heuristic's grid cell, kept in doubled coordinates like PrimRef::center2 so that
+/// no comparison rounds), its region (the root box cut by the clip planes above it: what a ray
+/// must cross to reach it) and its depth.
 struct NodeTask {
   std::uint32_t begin = 0, end = 0;
   BBox candidate2;
-  BBox centers2;
   BBox region;
   std::uint32_t depth = 0;
 

@@ -6,6 +6,7 @@
 // tree built at t tests.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <span>
 
@@ -37,7 +38,10 @@ struct TreeView {
   std::span<const std::uint32_t> prim_ids;
 };
 
-/// Nearest hit among the triangles of the leaves the ray reaches.
+/// Nearest hit among the triangles of the leaves the ray reaches. Of triangles hit at exactly
+/// the same t (a shared edge, a duplicate) the lowest index wins, as in the brute-force
+/// reference: the answer then depends only on the triangles, never on the tree's shape or the
+/// order of a leaf, so eager and lazy trees (and the reference) agree to the bit.
 template <class NodeSource, class Vertices>
 Hit intersect_triangles(const TreeView<NodeSource>& tree, std::span<const Face> faces,
                         const Vertices& vertex, const Ray& ray) {
@@ -49,9 +53,12 @@ Hit intersect_triangles(const TreeView<NodeSource>& tree, std::span<const Face> 
                  for (std::uint32_t i = first; i < first + count; ++i) {
                    const std::uint32_t prim = tree.prim_ids[i];
                    const Face& f = faces[prim];
+                   // Once something is hit, test up to and including its t, to see ties.
+                   const float bound = hit.found() ? std::nextafter(nearest, kInfinity) : nearest;
                    TriangleHit th;
                    if (intersect_triangle(w, vertex(f[0]), vertex(f[1]), vertex(f[2]), ray.tmin,
-                                          nearest, th)) {
+                                          bound, th) &&
+                       (th.t < nearest || prim < hit.prim)) {
                      hit = {th.t, prim, th.u, th.v};
                      nearest = th.t;
                    }
