@@ -14,7 +14,7 @@ EagerStrategy::EagerStrategy(const Animation& animation, const BihConfig& config
 void EagerStrategy::prepare(float time) {
   animation_.blend_positions(time, positions_);
   make_prim_refs(animation_.faces(), positions_, refs_);
-  build_bih(refs_, config_, tree_);
+  build_bih(refs_, config_, tree_, scratch_);
 }
 
 Hit EagerStrategy::intersect(const Ray& ray) const {
@@ -68,10 +68,11 @@ PrecomputedStrategy::PrecomputedStrategy(const Animation& animation, const BihCo
     : animation_(animation), config_(config), trees_(animation.pair_count()) {
   const auto start = std::chrono::steady_clock::now();
   std::vector<PrimRef> refs;
+  BihBuildScratch scratch;
   for (std::uint32_t pair = 0; pair < trees_.size(); ++pair) {
     make_union_prim_refs(animation.faces(), animation.pair_start(pair), animation.pair_end(pair),
                          refs);
-    build_bih(refs, config_, trees_[pair]);
+    build_bih(refs, config_, trees_[pair], scratch);
     // The tree keeps only nodes and ids; shed the worst-case reserve of the node array.
     trees_[pair].nodes.resize(trees_[pair].node_count);
     trees_[pair].nodes.shrink_to_fit();

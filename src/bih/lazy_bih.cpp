@@ -15,8 +15,11 @@ void LazyBih::reset(std::span<PrimRef> refs, const BihConfig& config) {
   nodes_.resize(capacity);
   tasks_.resize(capacity);
   prim_ids_.resize(refs.size());
-  tasks_[0] = root_task(refs);
-  bounds_ = BBox{tasks_[0].candidate2.min * 0.5f, tasks_[0].candidate2.max * 0.5f};
+  bounds_ = bounds_of(refs);
+  grid_ = GlobalGrid(bounds_);
+  // Keys are computed for every triangle, like their boxes; sorting waits for the rays.
+  assign_keys(refs, grid_);
+  tasks_[0] = root_task(refs, bounds_);
   states_[0].store(kUnbuilt, std::memory_order_relaxed);
   node_count_.store(1, std::memory_order_relaxed);
   nodes_built_.store(0, std::memory_order_relaxed);
@@ -32,7 +35,7 @@ void LazyBih::build_node(std::uint32_t index) const {
     return;
   }
   const NodeTask task = tasks_[index];
-  const NodeSplit split = split_node(refs_, task, config_);
+  const NodeSplit split = split_node(refs_, task, config_, grid_);
   if (split.is_leaf) {
     for (std::uint32_t i = task.begin; i < task.end; ++i) prim_ids_[i] = refs_[i].prim;
     nodes_[index] = BihNode::leaf(task.begin, task.size());

@@ -15,22 +15,25 @@ NodeSplit leaf() {
   return NodeSplit{};
 }
 
-/// Partitions refs[task.begin, task.end) by `goes_left(doubled centre along kAxis)` and
-/// gathers the clip planes. The axis is a template parameter so that the loop, the hot spot of
-/// every rebuild, reads one float per ref at a fixed offset.
+/// Partitions refs[task.begin, task.end) by `goes_left(ref)` and gathers what the children
+/// need: clip planes and key bounds. The axis is a template parameter so that the loop, the hot
+/// spot of a lazy frame, reads its floats at fixed offsets. A result with is_leaf set means
+/// every ref went to one side (and the range is unchanged).
 template <int kAxis, class GoesLeft>
 NodeSplit partition_on_axis(std::span<PrimRef> refs, const NodeTask& task, GoesLeft goes_left) {
   float clip_left = -kInfinity, clip_right = kInfinity;
+  std::uint32_t left_or = 0, left_and = ~0u, right_or = 0, right_and = ~0u;
   PrimRef* i = refs.data() + task.begin;
   PrimRef* j = refs.data() + task.end;
   for (;;) {
-    while (i < j && goes_left(i->lo.template get<kAxis>() + i->hi.template get<kAxis>())) {
+    while (i < j && goes_left(*i)) {
       clip_left = std::max(clip_left, i->hi.template get<kAxis>());
+      left_or |= i->key, left_and &= i->key;
       ++i;
     }
-    while (i < j &&
-           !goes_left((j - 1)->lo.template get<kAxis>() + (j - 1)->hi.template get<kAxis>())) {
+    while (i < j && !goes_left(*(j - 1))) {
       clip_right = std::min(clip_right, (j - 1)->lo.template get<kAxis>());
+      right_or |= (j - 1)->key, right_and &= (j - 1)->key;
       --j;
     }
     if (i >= j) break;
@@ -38,20 +41,19 @@ NodeSplit partition_on_axis(std::span<PrimRef> refs, const NodeTask& task, GoesL
   }
   const auto middle = static_cast<std::uint32_t>(i - refs.data());
   NodeSplit split;
-  if (middle == task.begin || middle == task.end) return split;  // one side empty: no split
+  if (middle == task.begin || middle == task.end) return split;
   split.is_leaf = false;
   split.axis = kAxis;
   split.clip_left = clip_left;
   split.clip_right = clip_right;
-  split.left = {task.begin, middle, task.candidate2, task.region, task.depth + 1};
-  split.right = {middle, task.end, task.candidate2, task.region, task.depth + 1};
+  split.left = {task.begin, middle, left_or, left_and, task.region, task.depth + 1};
+  split.right = {middle, task.end, right_or, right_and, task.region, task.depth + 1};
   split.left.region.max[kAxis] = std::min(split.left.region.max[kAxis], clip_left);
   split.right.region.min[kAxis] = std::max(split.right.region.min[kAxis], clip_right);
   return split;
 }
 
-/// partition_on_axis for an axis known at run time. A result with is_leaf set means every ref
-/// went to one side (and the range is unchanged).
+/// partition_on_axis for an axis known at run time.
 template <class GoesLeft>
 NodeSplit partition(std::span<PrimRef> refs, const NodeTask& task, int axis, GoesLeft goes_left) {
   switch (axis) {
@@ -71,58 +73,23 @@ BBox center_bounds(std::span<const PrimRef> refs, const NodeTask& task) {
   return centers;
 }
 
-bool is_point(const BBox& box) {
-  return box.min == box.max;
-}
-
-/// The plane halving the candidate box on its longest axis.
-struct GlobalPlane {
-  int axis;
-  float plane;
-};
-GlobalPlane halve(const BBox& candidate) {
-  const int axis = largest_axis(candidate.extent());
-  return {axis, 0.5f * (candidate.min[axis] + candidate.max[axis])};
-}
-
-/// Partitions at `p`, recording the halves of the candidate box in the children.
-NodeSplit split_at(std::span<PrimRef> refs, const NodeTask& task, const GlobalPlane& p) {
-  NodeSplit split = partition(refs, task, p.axis, [plane = p.plane](float c) { return c < plane; });
-  if (split.is_leaf) return split;
-  split.left.candidate2.max[p.axis] = p.plane;
-  split.right.candidate2.min[p.axis] = p.plane;
-  return split;
-}
-
-/// The global heuristic (Wächter & Keller 2006, sec. 2.1): the plane halves the candidate box
-/// on its longest axis. A plane that leaves a side empty is not emitted as a node: the
-/// candidate box shrinks to the occupied half instead. Rather than partitioning once per
-/// shrink, the centre bounds (gathered only when a first try fails) tell arithmetically how
-/// far to shrink, so a node costs at most three passes over its refs and usually one.
-NodeSplit split_global(std::span<PrimRef> refs, const NodeTask& task) {
-  const GlobalPlane first = halve(task.candidate2);
-  if (!(first.plane > task.candidate2.min[first.axis] &&
-        first.plane < task.candidate2.max[first.axis]))
-    return leaf();  // float precision exhausted
-  if (NodeSplit split = split_at(refs, task, first); !split.is_leaf) return split;
-
+/// Below the global grid's finest cell: halve the refs' centre bounds on their longest axis.
+NodeSplit split_within_cell(std::span<PrimRef> refs, const NodeTask& task) {
   const BBox centers = center_bounds(refs, task);
-  if (is_point(centers)) return leaf();  // coincident centres: no plane separates them
-  NodeTask shrunk = task;
-  BBox& candidate = shrunk.candidate2;
-  // Each round halves one extent; float precision ends any sequence long before this.
-  for (int round = 0; round < 1024; ++round) {
-    const GlobalPlane p = halve(candidate);
-    if (!(p.plane > candidate.min[p.axis] && p.plane < candidate.max[p.axis])) return leaf();
-    if (centers.max[p.axis] < p.plane) {
-      candidate.max[p.axis] = p.plane;
-    } else if (centers.min[p.axis] >= p.plane) {
-      candidate.min[p.axis] = p.plane;
-    } else {
-      return split_at(refs, shrunk, p);  // both sides hold a centre: cannot fail
-    }
-  }
-  return leaf();
+  const int axis = largest_axis(centers.extent());
+  const float plane = 0.5f * (centers.min[axis] + centers.max[axis]);
+  // Coincident centres (duplicates) cannot be separated: the partition fails and so, a leaf.
+  return partition(refs, task, axis, [=](const PrimRef& r) { return r.center2(axis) < plane; });
+}
+
+/// The global heuristic: split on the first key bit the node's refs differ in.
+NodeSplit split_global(std::span<PrimRef> refs, const NodeTask& task, const GlobalGrid& grid) {
+  const std::uint32_t differing = task.key_or ^ task.key_and;
+  if (differing == 0) return split_within_cell(refs, task);
+  const int bit = split_bit(differing);
+  const std::uint32_t mask = 1u << bit;
+  return partition(refs, task, grid.axis_of_bit(bit),
+                   [mask](const PrimRef& r) { return (r.key & mask) == 0; });
 }
 
 /// Half the surface area of `region` cut to [lo, hi] along `axis` (0 if nothing is left).
@@ -179,7 +146,7 @@ NodeSplit split_sah(std::span<PrimRef> refs, const NodeTask& task, const BihConf
       if (cost < best_cost) best_cost = cost, best_axis = axis, best_bin = b;
     }
   }
-  if (best_axis < 0) return split_global(refs, task);
+  if (best_axis < 0) return leaf();  // every centre coincides: no plane separates them
   const float area = task.region.half_area();
   const float split_cost =
       config.sah_traversal_cost + (area > 0.0f ? best_cost / area : float(task.size()));
@@ -188,27 +155,26 @@ NodeSplit split_sah(std::span<PrimRef> refs, const NodeTask& task, const BihConf
   const float lo = centers.min[axis];
   const float scale = float(bins) / (centers.max[axis] - lo);
   // Partition by the same bin function that scored the split, so both sides are non-empty.
-  return partition(refs, task, axis, [&](float center2) {
-    return std::min(bins - 1, std::uint32_t((center2 - lo) * scale)) < best_bin;
+  return partition(refs, task, axis, [&](const PrimRef& r) {
+    return std::min(bins - 1, std::uint32_t((r.center2(axis) - lo) * scale)) < best_bin;
   });
 }
 
 }  // namespace
 
-NodeTask root_task(std::span<const PrimRef> refs) {
+NodeTask root_task(std::span<const PrimRef> refs, const BBox& bounds) {
   NodeTask task;
   task.end = static_cast<std::uint32_t>(refs.size());
-  for (const PrimRef& r : refs) {
-    task.candidate2.extend(r.lo * 2.0f).extend(r.hi * 2.0f);
-  }
-  task.region = BBox{task.candidate2.min * 0.5f, task.candidate2.max * 0.5f};
+  for (const PrimRef& r : refs) task.key_or |= r.key, task.key_and &= r.key;
+  task.region = bounds;
   return task;
 }
 
-NodeSplit split_node(std::span<PrimRef> refs, const NodeTask& task, const BihConfig& config) {
+NodeSplit split_node(std::span<PrimRef> refs, const NodeTask& task, const BihConfig& config,
+                     const GlobalGrid& grid) {
   if (task.size() <= config.max_leaf_size || task.depth >= config.max_depth) return leaf();
   if (config.heuristic == SplitHeuristic::kSah) return split_sah(refs, task, config);
-  return split_global(refs, task);
+  return split_global(refs, task, grid);
 }
 
 }  // namespace bihrt

@@ -43,6 +43,7 @@ class EagerStrategy final : public Strategy {
   BihConfig config_;
   std::vector<Vec3> positions_;
   std::vector<PrimRef> refs_;
+  BihBuildScratch scratch_;
   BihTree tree_;
 };
 

@@ -32,8 +32,22 @@ struct BihTree {
   const BihNode& node(std::uint32_t index) const { return nodes[index]; }
 };
 
-/// Builds the whole tree over `refs`, reordering them in place; the top levels are built as
-/// parallel tasks. `tree`'s storage is reused, so rebuilding every frame does not allocate.
+/// Memory that build_bih() reuses from one build to the next.
+struct BihBuildScratch {
+  std::vector<std::uint64_t> pairs, pairs_tmp;  ///< (key << 32 | ref index), radix sorted
+  std::vector<std::uint32_t> sorted_keys;
+  std::vector<PrimRef> sorted;
+};
+
+/// Builds the whole tree over `refs` (which it may reorder and whose keys it sets); the top
+/// levels are built as parallel tasks. With the global heuristic the refs are sorted by their
+/// keys and every split found by binary search (global_grid.hpp), so a build costs a radix sort
+/// and a walk instead of a partition per level; SAH trees are built by partitioning. `tree`'s
+/// and `scratch`'s storage is reused, so rebuilding every frame does not allocate.
+void build_bih(std::span<PrimRef> refs, const BihConfig& config, BihTree& tree,
+               BihBuildScratch& scratch);
+
+/// build_bih with scratch memory of its own, for one-off builds.
 void build_bih(std::span<PrimRef> refs, const BihConfig& config, BihTree& tree);
 
 }  // namespace bihrt

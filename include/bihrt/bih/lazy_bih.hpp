@@ -1,6 +1,7 @@
 // LazyBih: a BIH whose nodes are built when the first ray reaches them (Wächter & Keller 2006,
 // sec. 4, "construction on demand"). Triangles in parts of the tree that no ray visits are
-// never sorted.
+// never sorted. Nodes split by the same global-heuristic key bits as the eager builder
+// (global_grid.hpp), so every node holds the same triangles as the eager tree's.
 //
 // Each node is a small state machine on an atomic:
 //
@@ -29,6 +30,7 @@
 #include "bihrt/bbox.hpp"
 #include "bihrt/bih/bih_config.hpp"
 #include "bihrt/bih/bih_node.hpp"
+#include "bihrt/bih/global_grid.hpp"
 #include "bihrt/bih/node_split.hpp"
 #include "bihrt/bih/prim_ref.hpp"
 
@@ -73,6 +75,7 @@ class LazyBih {
   mutable std::atomic<std::size_t> prims_in_leaves_{0};
   std::span<PrimRef> refs_;
   BihConfig config_;
+  GlobalGrid grid_;
   BBox bounds_;
   std::size_t state_capacity_ = 0;
 };

@@ -1,7 +1,8 @@
 // One step of BIH construction: deciding what a node over a range of PrimRefs becomes, and
-// partitioning the range in place. The eager builder applies it recursively up front; the lazy
-// tree applies it to one node when the first ray reaches that node. Both share this code, so
-// eager and lazy trees are the same tree.
+// partitioning the range in place. The lazy tree applies it to one node when the first ray
+// reaches that node; the eager builder uses it for SAH trees and below the global grid's finest
+// cell. Splits follow the same rules as the eager builder's sorted path, so eager and lazy
+// trees hold the same triangles in every node.
 #pragma once
 
 #include <cstdint>
@@ -9,25 +10,26 @@
 
 #include "bihrt/bbox.hpp"
 #include "bihrt/bih/bih_config.hpp"
+#include "bihrt/bih/global_grid.hpp"
 #include "bihrt/bih/prim_ref.hpp"
 
 namespace bihrt {
 
-/// A node waiting to be built: its range of refs, the candidate box its split planes come from
-/// (the global heuristic's grid cell, kept in doubled coordinates like PrimRef::center2 so that
-/// no comparison rounds), its region (the root box cut by the clip planes above it: what a ray
-/// must cross to reach it) and its depth.
+/// A node waiting to be built: its range of refs, the OR and AND of their global-heuristic keys
+/// (the bits where they differ are the splits still to come), its region (the root box cut by
+/// the clip planes above it: what a ray must cross to reach it, which the SAH weighs) and its
+/// depth.
 struct NodeTask {
   std::uint32_t begin = 0, end = 0;
-  BBox candidate2;
+  std::uint32_t key_or = 0, key_and = ~0u;
   BBox region;
   std::uint32_t depth = 0;
 
   std::uint32_t size() const { return end - begin; }
 };
 
-/// The root task over all refs: candidate box = the scene's box.
-NodeTask root_task(std::span<const PrimRef> refs);
+/// The root task over all refs, whose keys must be set; `bounds` is the box of all refs.
+NodeTask root_task(std::span<const PrimRef> refs, const BBox& bounds);
 
 /// What a task became. For an inner node, refs[begin, left.end) went left and
 /// refs[right.begin, end) went right.
@@ -40,9 +42,15 @@ struct NodeSplit {
 };
 
 /// Decides and performs the split of `task` over `refs` (the whole array; the task names its
-/// range). Never produces an empty child: when a plane would leave one side empty, the candidate
-/// box shrinks to the occupied half and the choice is made again (W&K sec. 2.1), so no useless
-/// node is emitted.
-NodeSplit split_node(std::span<PrimRef> refs, const NodeTask& task, const BihConfig& config);
+/// range). Global heuristic: the first key bit on which the node's refs differ (see
+/// global_grid.hpp), so no split leaves a side empty; SAH: the cheapest binned plane. Never
+/// produces an empty child.
+NodeSplit split_node(std::span<PrimRef> refs, const NodeTask& task, const BihConfig& config,
+                     const GlobalGrid& grid);
+
+/// The global heuristic's split bit of a node whose keys differ in `differing_bits` (non-zero).
+inline int split_bit(std::uint32_t differing_bits) {
+  return 31 - __builtin_clz(differing_bits);
+}
 
 }  // namespace bihrt

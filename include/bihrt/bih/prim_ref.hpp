@@ -18,7 +18,8 @@ struct PrimRef {
   Vec3 lo;
   std::uint32_t prim;
   Vec3 hi;
-  std::uint32_t unused_ = 0;
+  /// The global heuristic key of the centre (global_grid.hpp), set by the builders.
+  std::uint32_t key = 0;
 
   /// Twice the box centre along an axis: the quantity partitions compare. Doubling avoids a
   /// multiply and is exact, so every comparison of one ref agrees with every other.

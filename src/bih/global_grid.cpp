@@ -1,0 +1,69 @@
+#include "bihrt/bih/global_grid.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+#include <algorithm>
+
+namespace bihrt {
+
+GlobalGrid::GlobalGrid(const BBox& bounds) {
+  bounds2_ = BBox{bounds.min * 2.0f, bounds.max * 2.0f};
+  // Replay the heuristic's halvings on the box's extents to learn the axis of every step.
+  Vec3 extent = bounds2_.extent();
+  std::array<int, 3> bits = {0, 0, 0};
+  std::array<std::int8_t, kMaxSteps> step_axis{};
+  int steps = 0;
+  while (steps < kMaxSteps) {
+    const int axis = largest_axis(extent);
+    if (!(extent[axis] > 0.0f) || bits[axis] == kMaxBitsPerAxis) break;
+    step_axis[steps++] = std::int8_t(axis);
+    extent[axis] *= 0.5f;
+    ++bits[axis];
+  }
+  for (int a = 0; a < 3; ++a) {
+    cells_[a] = 1u << bits[a];
+    const float e = bounds2_.extent()[a];
+    cells_per_unit_[a] = e > 0.0f ? float(cells_[a]) / e : 0.0f;
+    key_bits_[a].assign(cells_[a], 0u);
+  }
+  // Step s sets key bit (steps - 1 - s); an axis's coarsest cell bit goes to its first step.
+  std::array<int, 3> level = {0, 0, 0};
+  for (int s = 0; s < steps; ++s) {
+    const int axis = step_axis[s];
+    const int bit = steps - 1 - s;
+    axis_of_bit_[bit] = std::int8_t(axis);
+    const int cell_bit = bits[axis] - 1 - level[axis]++;
+    for (std::uint32_t cell = 0; cell < cells_[axis]; ++cell)
+      if ((cell >> cell_bit) & 1u) key_bits_[axis][cell] |= 1u << bit;
+  }
+}
+
+std::uint32_t GlobalGrid::key(const PrimRef& ref) const {
+  std::uint32_t key = 0;
+  for (int a = 0; a < 3; ++a) {
+    const float cell = (ref.center2(a) - bounds2_.min[a]) * cells_per_unit_[a];
+    // Clamped: the centre of a box on the far face falls just past the last cell.
+    const auto index = std::min(cells_[a] - 1, std::uint32_t(std::max(cell, 0.0f)));
+    key |= key_bits_[a][index];
+  }
+  return key;
+}
+
+BBox bounds_of(std::span<const PrimRef> refs) {
+  return tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, refs.size(), 8192), BBox{},
+      [&](const auto& r, BBox box) {
+        for (std::size_t i = r.begin(); i < r.end(); ++i) box.extend(refs[i].lo).extend(refs[i].hi);
+        return box;
+      },
+      [](BBox a, const BBox& b) { return a.extend(b); });
+}
+
+void assign_keys(std::span<PrimRef> refs, const GlobalGrid& grid) {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, refs.size(), 8192), [&](const auto& r) {
+    for (std::size_t i = r.begin(); i < r.end(); ++i) refs[i].key = grid.key(refs[i]);
+  });
+}
+
+}  // namespace bihrt
