@@ -15,6 +15,7 @@ option(BIHRT_BUILD_TESTS "Build the GoogleTest suite (run by ctest)" ${PROJECT_I
 option(BIHRT_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(BIHRT_NATIVE "Compile for this machine's CPU (-march=native); off: portable x86-64" OFF)
 option(BIHRT_WITH_EMBREE "Build the Intel Embree comparison backend" ${embree_FOUND})
+set(BIHRT_SANITIZE "" CACHE STRING "Build with a sanitizer: thread, address or undefined (empty: none)")
 if(DEFINED ENV{CI})
   set(bihrt_werror_default ON)
 else()
@@ -43,6 +44,10 @@ target_compile_options(bihrt_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshado
 add_library(bihrt_machine INTERFACE)
 if(BIHRT_NATIVE)
   target_compile_options(bihrt_machine INTERFACE -march=native)
+endif()
+if(BIHRT_SANITIZE)
+  add_compile_options(-fsanitize=${BIHRT_SANITIZE} -g)
+  add_link_options(-fsanitize=${BIHRT_SANITIZE})
 endif()
 
 # The library: everything under src/ except optional components with their own target.
