@@ -1,14 +1,12 @@
 // Tests of the bihrt executable itself (info, export, error handling), run as a user would.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <cstdlib>
-#include <fstream>
+#include <algorithm>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "bihrt/builtin/builtin_animations.hpp"
 #include "bihrt/io/animation_source.hpp"
+#include "cli_runner.hpp"
 #include "temp_dir.hpp"
 
 namespace bihrt {
@@ -16,61 +14,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-// Appends `arg` to a shell command line, single-quoted.
-void append_quoted(std::string& command, const std::string& arg) {
-  command.push_back('\'');
-  for (char c : arg) {
-    if (c == '\'')
-      command.append("'\\''");
-    else
-      command.push_back(c);
-  }
-  command.push_back('\'');
-}
-
-// Runs `bihrt ARGS...` with stdout and stderr captured in files of `dir`.
-CliRun run_cli(const test::TempDir& dir, const std::vector<std::string>& args) {
-  const fs::path out = dir.path() / "stdout.txt", err = dir.path() / "stderr.txt";
-  std::string command;
-  append_quoted(command, BIHRT_CLI_PATH);
-  for (const std::string& arg : args) {
-    command.push_back(' ');
-    append_quoted(command, arg);
-  }
-  command.append(" >");
-  append_quoted(command, out.string());
-  command.append(" 2>");
-  append_quoted(command, err.string());
-  const int status = std::system(command.c_str());
-  CliRun run;
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  run.out = read_text(out);
-  run.err = read_text(err);
-  return run;
-}
-
-// A user error is one line "bihrt: error: ..." on stderr and exit code 2.
-void expect_user_error(const CliRun& run, const std::string& expected_part) {
-  EXPECT_EQ(run.exit_code, 2) << run.err;
-  EXPECT_EQ(run.err.rfind("bihrt: error: ", 0), 0u) << run.err;
-  ASSERT_FALSE(run.err.empty());
-  EXPECT_EQ(run.err.back(), '\n');
-  EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
-  EXPECT_NE(run.err.find(expected_part), std::string::npos) << run.err;
-}
+using test::CliRun;
+using test::expect_user_error;
+using test::run_cli;
 
 std::vector<std::string> files_in(const fs::path& dir) {
   std::vector<std::string> names;

@@ -69,10 +69,10 @@ Agreement compare_hits(const Animation& animation, float time, const Strategy& s
         intersect_triangle(make_watertight_ray(rays[i]), positions[f[0]], positions[f[1]],
                            positions[f[2]], rays[i].tmin, rays[i].tmax, alone) &&
         same_t(alone.t, want.t);
-    if (tie)
-      ++a.tie_differences;
-    else
+    if (!tie)
       note(a.prim_mismatch, i, got);
+    else if (a.tie_differences++ == 0)
+      a.first_tie = describe(i, rays[i], got, want);
   }
   return a;
 }

@@ -20,6 +20,7 @@ struct Agreement {
   std::size_t tie_differences = 0;    ///< other triangle at exactly the reference's t
   std::size_t occluded_mismatch = 0;  ///< any-hit answer differs from the nearest-hit answer
   std::string first_failure;          ///< description of the first mismatching ray
+  std::string first_tie;              ///< description of the first tie resolved differently
 
   bool perfect() const {
     return hit_miss_mismatch == 0 && t_mismatch == 0 && prim_mismatch == 0 &&

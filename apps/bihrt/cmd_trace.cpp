@@ -29,7 +29,8 @@ struct TraceOptions {
 void run_trace(const TraceOptions& options) {
   const LoadedAnimation loaded = take(load_animation(options.animation));
   const Animation& animation = loaded.animation;
-  if (options.time < 0.0f || options.time > animation.duration())
+  // Written so that NaN fails too: it is neither inside nor outside by < and >.
+  if (!(options.time >= 0.0f && options.time <= animation.duration()))
     throw UserError("--time " + std::to_string(options.time) + " is outside the animation [0, " +
                     std::to_string(animation.duration()) + "]");
   const std::vector<Ray> rays = take(read_ray_file(options.rays_path));

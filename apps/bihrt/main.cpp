@@ -38,11 +38,15 @@ int main(int argc, char** argv) {
       "(one tree per keyframe pair over the union of both keyframes' boxes).\n"
       "Run 'bihrt COMMAND --help' for a command's options.",
       "bihrt"};
-  app.require_subcommand(1);
+  // At most one command; that there is one is checked after parsing, so that a mistyped command
+  // is reported by name ("not expected: rendr") rather than as a missing one.
+  app.require_subcommand(0, 1);
   app.set_help_all_flag("--help-all", "Show the help of every command");
   bihrt::cli::add_registered_commands(app);
   try {
     app.parse(argc, argv);
+    if (app.get_subcommands().empty())
+      throw bihrt::cli::UserError("a command is required; run 'bihrt --help' for the list");
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {

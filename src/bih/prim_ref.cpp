@@ -2,6 +2,8 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <algorithm>
+#include <cmath>
 
 namespace bihrt {
 
@@ -28,12 +30,27 @@ void make_prim_refs(std::span<const Face> faces, std::span<const Vec3> positions
   });
 }
 
+/// Grows a box by the rounding error of lerp() between points inside it. (1-t)a + tb is within
+/// a few ulps of the exact blend, which lies in the box; a blended vertex an ulp outside would
+/// let a ray aimed exactly at it miss the node it is in.
+BBox pad_for_blending(BBox box) {
+  constexpr float kRelativeError = 1.0f / (1 << 21);  // 8 ulps
+  for (int a = 0; a < 3; ++a) {
+    const float pad = std::max(std::fabs(box.min[a]), std::fabs(box.max[a])) * kRelativeError;
+    box.min[a] -= pad;
+    box.max[a] += pad;
+  }
+  return box;
+}
+
 void make_union_prim_refs(std::span<const Face> faces, std::span<const Vec3> start,
                           std::span<const Vec3> end, std::vector<PrimRef>& out) {
   out.resize(faces.size());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, faces.size(), kGrain), [&](const auto& r) {
-    for (std::size_t i = r.begin(); i < r.end(); ++i)
-      out[i] = make_ref(triangle_box(faces[i], start).extend(triangle_box(faces[i], end)), i);
+    for (std::size_t i = r.begin(); i < r.end(); ++i) {
+      const BBox both = triangle_box(faces[i], start).extend(triangle_box(faces[i], end));
+      out[i] = make_ref(pad_for_blending(both), i);
+    }
   });
 }
 

@@ -33,7 +33,8 @@ static_assert(sizeof(PrimRef) == 32);
 void make_prim_refs(std::span<const Face> faces, std::span<const Vec3> positions,
                     std::vector<PrimRef>& out);
 
-/// Refs of the union of each triangle's boxes over keyframes `start` and `end`.
+/// Refs of the union of each triangle's boxes over keyframes `start` and `end`, padded so that
+/// the triangle blended to any t in [0, 1], rounding included, lies inside.
 void make_union_prim_refs(std::span<const Face> faces, std::span<const Vec3> start,
                           std::span<const Vec3> end, std::vector<PrimRef>& out);
 

@@ -1,0 +1,477 @@
+// Tests of the bihrt commands that trace (trace, stats, render) and of the top-level command
+// line, run through the real executable as a user would. Answers are held against brute force
+// computed here, image files against what a PNG reader finds in them.
+#include <gtest/gtest.h>
+#include <stb/stb_image.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "bihrt/builtin/builtin_animations.hpp"
+#include "bihrt/io/ray_file.hpp"
+#include "bihrt/strategies.hpp"
+#include "bihrt/watertight.hpp"
+#include "cli_runner.hpp"
+#include "strategy_checks.hpp"
+#include "temp_dir.hpp"
+#if BIHRT_WITH_EMBREE
+#include "bihrt/embree/embree_strategies.hpp"
+#endif
+
+namespace bihrt {
+namespace {
+
+namespace fs = std::filesystem;
+using test::CliRun;
+using test::expect_user_error;
+using test::run_cli;
+using test::TempDir;
+
+const Animation& doll() {
+  static const Animation animation = [] {
+    auto made = make_builtin_animation("doll");
+    EXPECT_TRUE(made) << made.error().message;
+    return std::move(made).value();
+  }();
+  return animation;
+}
+
+std::vector<std::string> files_in(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(dir))
+    names.push_back(entry.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+void write_bytes(const fs::path& path, const std::vector<char>& bytes) {
+  std::ofstream(path, std::ios::binary).write(bytes.data(), std::streamsize(bytes.size()));
+}
+
+std::vector<char> read_bytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// ---- trace -------------------------------------------------------------------------------
+
+/// Rays from a sphere around the doll at `time`: two in three aimed at a random point of a
+/// random triangle (hits, some of them of a nearer triangle), the others at a random point of
+/// the bounds (mostly near misses); some turned away, some cut short by tmin or tmax; directions
+/// not normalised.
+std::vector<Ray> rays_at_doll(float time, std::size_t count) {
+  std::vector<Vec3> positions(doll().vertex_count());
+  doll().blend_positions(time, positions);
+  const BBox bounds = doll().union_bounds();
+  std::mt19937 random(20240601u);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  std::uniform_int_distribution<std::size_t> any_face(0, doll().triangle_count() - 1);
+  const Vec3 centre = bounds.center(), extent = bounds.max - bounds.min;
+  const float radius = length(extent);
+  std::vector<Ray> rays(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    Vec3 target = bounds.min +
+                  Vec3{unit(random) * extent.x, unit(random) * extent.y, unit(random) * extent.z};
+    if (i % 3 != 0) {
+      const Face& f = doll().faces()[any_face(random)];
+      float u = unit(random), v = unit(random);
+      if (u + v > 1.0f) u = 1.0f - u, v = 1.0f - v;
+      target = positions[f[0]] + (positions[f[1]] - positions[f[0]]) * u +
+               (positions[f[2]] - positions[f[0]]) * v;
+    }
+    const Vec3 on_sphere =
+        normalize(Vec3{unit(random) - 0.5f, unit(random) - 0.5f, unit(random) - 0.5f});
+    Ray& ray = rays[i];
+    ray.origin = centre + on_sphere * radius;
+    ray.direction = (target - ray.origin) * (0.5f + 2.0f * unit(random));
+    if (i % 10 == 0) ray.direction = ray.direction * -1.0f;  // away from the doll
+    if (i % 7 == 0) ray.tmax = 0.5f * unit(random) + 0.2f;   // may end before the surface
+    if (i % 11 == 0) ray.tmin = 0.3f * unit(random);
+  }
+  return rays;
+}
+
+bool same_t(float a, float b) {
+  return std::fabs(a - b) <= 1e-5f * std::max(std::fabs(a), 1.0f);
+}
+
+struct HitComparison {
+  std::size_t hits = 0;               ///< rays the reference hits
+  std::size_t hit_miss_mismatch = 0;  ///< one hits, the other misses
+  std::size_t t_mismatch = 0;         ///< both hit, t more than 1e-5 relative apart
+  std::size_t prim_mismatch = 0;      ///< another triangle, and not hit alone at the same t
+  /// The same triangle, but u, v name a point 1e-5 of the scene's size away from the
+  /// reference's (barycentrics themselves are ill-conditioned on small triangles seen from
+  /// afar), or a miss not written as t = inf, u = v = 0.
+  std::size_t uv_mismatch = 0;
+  /// The same triangle with t, u or v not bit for bit the reference's.
+  std::size_t inexact = 0;
+  std::string first;
+};
+
+std::string describe(const Hit& hit) {
+  return "prim " + std::to_string(hit.prim) + " t " + std::to_string(hit.t) + " u " +
+         std::to_string(hit.u) + " v " + std::to_string(hit.v);
+}
+
+/// The HITS a command wrote, against the reference's for the same rays on the mesh at `time`.
+HitComparison compare_with_reference(const std::vector<Ray>& rays, const std::vector<Hit>& got,
+                                     const std::vector<Hit>& want, float time) {
+  std::vector<Vec3> positions(doll().vertex_count());
+  doll().blend_positions(time, positions);
+  HitComparison c;
+  const auto note = [&](std::size_t& counter, std::size_t i) {
+    if (counter++ == 0 && c.first.empty())
+      c.first =
+          "ray " + std::to_string(i) + ": " + describe(got[i]) + " instead of " + describe(want[i]);
+  };
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    c.hits += want[i].found();
+    if (got[i].found() != want[i].found()) {
+      note(c.hit_miss_mismatch, i);
+    } else if (!want[i].found()) {
+      // A miss is written as t = +inf, u = v = 0.
+      if (!(got[i].t == kInfinity && got[i].u == 0.0f && got[i].v == 0.0f)) note(c.uv_mismatch, i);
+    } else if (!same_t(got[i].t, want[i].t)) {
+      note(c.t_mismatch, i);
+    } else if (got[i].prim == want[i].prim) {
+      c.inexact += !(got[i].t == want[i].t && got[i].u == want[i].u && got[i].v == want[i].v);
+      const Face& f = doll().faces()[got[i].prim];
+      const auto point = [&](const Hit& h) {
+        return positions[f[0]] + (positions[f[1]] - positions[f[0]]) * h.u +
+               (positions[f[2]] - positions[f[0]]) * h.v;
+      };
+      if (length(point(got[i]) - point(want[i])) > 1e-5f * doll().union_bounds().diagonal())
+        note(c.uv_mismatch, i);
+    } else {
+      const Face& f = doll().faces()[got[i].prim];
+      TriangleHit alone;
+      const bool tie =
+          intersect_triangle(make_watertight_ray(rays[i]), positions[f[0]], positions[f[1]],
+                             positions[f[2]], rays[i].tmin, rays[i].tmax, alone) &&
+          same_t(alone.t, want[i].t);
+      if (!tie) note(c.prim_mismatch, i);
+    }
+  }
+  return c;
+}
+
+std::vector<std::string> traced_strategy_names() {
+  std::vector<std::string> names;
+  for (std::string_view n : strategy_names()) names.emplace_back(n);
+#if BIHRT_WITH_EMBREE
+  for (std::string_view n : embree_strategy_names()) names.emplace_back(n);
+#endif
+  return names;
+}
+
+TEST(CliTrace, HitsFileOfEveryStrategyMatchesBruteForce) {
+  const TempDir dir;
+  // Between keyframes 11 and 12, and the same number in binary as in the decimal argument.
+  const float time = 11.375f;
+  ASSERT_LT(time, doll().duration());
+  const std::vector<Ray> rays = rays_at_doll(time, 3001);
+  const fs::path rays_path = dir.path() / "rays.bin";
+  write_bytes(rays_path, encode_rays(rays));
+  const std::vector<Hit> want = test::reference_hits(doll(), time, rays);
+  for (const std::string& name : traced_strategy_names()) {
+    SCOPED_TRACE(name);
+    const fs::path hits_path = dir.path() / (name + ".hits");
+    const CliRun run =
+        run_cli(dir, {"trace", "builtin:doll", "--strategy", name, "--time", "11.375", "--rays",
+                      rays_path.string(), "--hits", hits_path.string()});
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    const std::vector<char> bytes = read_bytes(hits_path);
+    ASSERT_EQ(bytes.size(), rays.size() * kHitRecordBytes);
+    const HitComparison c = compare_with_reference(rays, decode_hits(bytes), want, time);
+    // Most rays aimed at the doll hit it, and not all: both branches are exercised.
+    EXPECT_GT(c.hits, rays.size() / 3);
+    EXPECT_LT(c.hits, rays.size() * 9 / 10);
+    const std::size_t disagreements =
+        c.hit_miss_mismatch + c.t_mismatch + c.prim_mismatch + c.uv_mismatch;
+    if (name.starts_with("embree-")) {
+      // Embree's triangle test is not watertight and rounds otherwise: a ray grazing an edge of
+      // the silhouette may slip past it, and one grazing a triangle's plane lands a little
+      // further along it. Random rays graze rarely.
+      EXPECT_LE(disagreements, rays.size() / 500) << c.first;
+    } else {
+      // The same watertight test on the same blended vertices (triangle_leaf.hpp): the same
+      // answer, bit for bit, unless another triangle lies at the same distance.
+      EXPECT_EQ(disagreements, 0u) << c.first;
+      EXPECT_EQ(c.inexact, 0u) << c.first;
+    }
+    // The summary line goes to stderr, and counts the hits that were written.
+    EXPECT_NE(run.err.find(std::to_string(rays.size()) + " rays"), std::string::npos) << run.err;
+  }
+}
+
+TEST(CliTrace, QuietPrintsNothing) {
+  const TempDir dir;
+  const fs::path rays_path = dir.path() / "rays.bin";
+  write_bytes(rays_path, encode_rays(rays_at_doll(0.0f, 10)));
+  const CliRun run = run_cli(dir, {"trace", "builtin:doll", "--rays", rays_path.string(), "--hits",
+                                   (dir.path() / "hits.bin").string(), "--quiet"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(run.out, "");
+  EXPECT_EQ(run.err, "");
+  EXPECT_EQ(read_bytes(dir.path() / "hits.bin").size(), 10 * kHitRecordBytes);
+}
+
+TEST(CliTrace, ARaysFileOfABadSizeIsAnErrorAndWritesNoHits) {
+  const TempDir dir;
+  std::vector<char> bytes = encode_rays(rays_at_doll(0.0f, 4));
+  bytes.resize(bytes.size() + 5);
+  const fs::path rays_path = dir.path() / "odd.bin";
+  write_bytes(rays_path, bytes);
+  const fs::path hits_path = dir.path() / "hits.bin";
+  expect_user_error(run_cli(dir, {"trace", "builtin:doll", "--rays", rays_path.string(), "--hits",
+                                  hits_path.string()}),
+                    rays_path.string());
+  EXPECT_FALSE(fs::exists(hits_path));
+  EXPECT_EQ(files_in(dir.path()),
+            (std::vector<std::string>{"odd.bin", "stderr.txt", "stdout.txt"}));
+
+  const fs::path missing = dir.path() / "missing.bin";
+  expect_user_error(run_cli(dir, {"trace", "builtin:doll", "--rays", missing.string(), "--hits",
+                                  hits_path.string()}),
+                    missing.string());
+  EXPECT_FALSE(fs::exists(hits_path));
+}
+
+TEST(CliTrace, ATimeOutsideTheAnimationIsAnError) {
+  const TempDir dir;
+  const fs::path rays_path = dir.path() / "rays.bin";
+  write_bytes(rays_path, encode_rays(rays_at_doll(0.0f, 4)));
+  const fs::path hits_path = dir.path() / "hits.bin";
+  const std::string last = std::to_string(doll().duration());
+  const std::vector<std::string> outside = {"-0.5", std::to_string(doll().duration() + 0.25f),
+                                            "nan", "inf", "soon"};
+  for (const std::string& time : outside) {
+    SCOPED_TRACE(time);
+    expect_user_error(run_cli(dir, {"trace", "builtin:doll", "--time", time, "--rays",
+                                    rays_path.string(), "--hits", hits_path.string()}),
+                      "time");
+    EXPECT_FALSE(fs::exists(hits_path));
+  }
+  // Both ends are inside.
+  for (const std::string& time : {std::string("0"), last}) {
+    const CliRun run = run_cli(dir, {"trace", "builtin:doll", "--time", time, "--rays",
+                                     rays_path.string(), "--hits", hits_path.string()});
+    EXPECT_EQ(run.exit_code, 0) << time << ": " << run.err;
+  }
+}
+
+// ---- stats -------------------------------------------------------------------------------
+
+nlohmann::json stats_json(const TempDir& dir, const std::string& animation,
+                          const std::string& strategy, const std::string& time = "0") {
+  const CliRun run = run_cli(dir, {"stats", animation, "--strategy", strategy, "--time", time,
+                                   "--repeats", "1", "--json"});
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_TRUE(nlohmann::json::accept(run.out)) << run.out;
+  return nlohmann::json::parse(run.out, nullptr, false);
+}
+
+TEST(CliStats, JsonDescribesATreeOfEveryBihStrategy) {
+  const TempDir dir;
+  std::map<std::string, nlohmann::json> stats;
+  for (const std::string name : {"eager", "lazy", "precomputed", "precomputed-sah"}) {
+    SCOPED_TRACE(name);
+    const nlohmann::json s = stats_json(dir, "builtin:doll", name, "2.5");
+    ASSERT_TRUE(s.is_object());
+    for (const char* key :
+         {"nodes", "leaves", "max_depth", "sah_cost", "memory_bytes", "prepare_ms"})
+      ASSERT_TRUE(s.contains(key)) << key;
+    const auto nodes = s.at("nodes").get<std::size_t>();
+    const auto leaves = s.at("leaves").get<std::size_t>();
+    // A binary tree whose inner nodes all have two children has one leaf more than inner nodes.
+    EXPECT_EQ(nodes, 2 * leaves - 1);
+    EXPECT_GT(leaves, doll().triangle_count() / 64);  // leaves hold at most --leaf-size (16)
+    EXPECT_GE(s.at("max_depth").get<std::size_t>(), std::size_t(std::log2(double(leaves))));
+    EXPECT_GT(s.at("memory_bytes").get<std::size_t>(), nodes * 8);
+    EXPECT_GE(s.at("prepare_ms").get<double>(), 0.0);
+    // The cost of a ray that hits the root box: at least one step, and less than testing all.
+    EXPECT_GT(s.at("sah_cost").get<double>(), 1.0);
+    EXPECT_LT(s.at("sah_cost").get<double>(), double(doll().triangle_count()) / 10);
+    std::size_t histogram_leaves = 0;
+    for (const auto& count : s.at("leaf_size_histogram"))
+      histogram_leaves += count.get<std::size_t>();
+    EXPECT_EQ(histogram_leaves, leaves);
+    EXPECT_EQ(s.at("strategy").get<std::string>(), name);
+    EXPECT_EQ(s.at("triangles").get<std::size_t>(), doll().triangle_count());
+    stats[name] = s;
+  }
+  // The lazy tree, once fully expanded, is the eager tree.
+  EXPECT_EQ(stats["eager"].at("nodes"), stats["lazy"].at("nodes"));
+  EXPECT_EQ(stats["eager"].at("max_depth"), stats["lazy"].at("max_depth"));
+  EXPECT_DOUBLE_EQ(stats["eager"].at("sah_cost").get<double>(),
+                   stats["lazy"].at("sah_cost").get<double>());
+  // Each keyframe-pair tree is built once: only they report setup time.
+  EXPECT_GT(stats["precomputed"].at("setup_ms").get<double>(), 0.0);
+  EXPECT_EQ(stats["eager"].at("setup_ms").get<double>(), 0.0);
+}
+
+TEST(CliStats, SahSplitsGiveKeyframePairTreesNoHigherCost) {
+  const TempDir dir;
+  for (const std::string animation : {"builtin:doll", "builtin:hand"}) {
+    SCOPED_TRACE(animation);
+    const double global = stats_json(dir, animation, "precomputed", "1.5").at("sah_cost");
+    const double sah = stats_json(dir, animation, "precomputed-sah", "1.5").at("sah_cost");
+    EXPECT_LE(sah, global);
+  }
+}
+
+TEST(CliStats, AStrategyWithoutABihIsAnError) {
+  const TempDir dir;
+  expect_user_error(run_cli(dir, {"stats", "builtin:doll", "--strategy", "brute-force"}),
+                    "brute-force");
+  expect_user_error(run_cli(dir, {"stats", "builtin:doll", "--time", "-1"}), "time");
+  expect_user_error(run_cli(dir, {"stats", "builtin:doll", "--time", "nan"}), "time");
+}
+
+// ---- render ------------------------------------------------------------------------------
+
+struct PngInfo {
+  bool ok = false;
+  int width = 0, height = 0, channels = 0;
+};
+
+PngInfo png_info(const fs::path& path) {
+  PngInfo info;
+  info.ok = stbi_info(path.c_str(), &info.width, &info.height, &info.channels) == 1;
+  return info;
+}
+
+TEST(CliRender, WritesAPngOfTheRequestedSize) {
+  const TempDir dir;
+  const fs::path out = dir.path() / "x.png";
+  const CliRun run = run_cli(dir, {"render", "builtin:doll", "--size", "64x48", "--out",
+                                   out.string(), "--time", "1.5", "--shadows", "--ao", "1"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const PngInfo info = png_info(out);
+  ASSERT_TRUE(info.ok);
+  EXPECT_EQ(info.width, 64);
+  EXPECT_EQ(info.height, 48);
+  EXPECT_EQ(info.channels, 3);
+  EXPECT_NE(run.out.find(out.string()), std::string::npos) << run.out;
+  // No temporary file is left beside it.
+  EXPECT_EQ(files_in(dir.path()), (std::vector<std::string>{"stderr.txt", "stdout.txt", "x.png"}));
+}
+
+TEST(CliRender, FramesFollowThePatternIntoDirectoriesItCreates) {
+  const TempDir dir;
+  const fs::path frames = dir.path() / "a" / "b";
+  const CliRun run =
+      run_cli(dir, {"render", "builtin:doll", "--size", "24x16", "--frames", "3", "--strategy",
+                    "lazy", "--out", (frames / "f_%02d.png").string()});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  ASSERT_EQ(files_in(frames), (std::vector<std::string>{"f_00.png", "f_01.png", "f_02.png"}));
+  for (const std::string name : {"f_00.png", "f_01.png", "f_02.png"}) {
+    const PngInfo info = png_info(frames / name);
+    EXPECT_TRUE(info.ok) << name;
+    EXPECT_EQ(info.width, 24);
+    EXPECT_EQ(info.height, 16);
+  }
+}
+
+TEST(CliRender, EveryStrategyRenders) {
+  const TempDir dir;
+  for (std::string_view name : strategy_names()) {
+    const fs::path out = dir.path() / (std::string(name) + ".png");
+    const CliRun run = run_cli(dir, {"render", "builtin:doll", "--size", "16x16", "--strategy",
+                                     std::string(name), "--out", out.string()});
+    EXPECT_EQ(run.exit_code, 0) << name << ": " << run.err;
+    EXPECT_TRUE(png_info(out).ok) << name;
+  }
+}
+
+TEST(CliRender, BadSettingsAreOneErrorLineAndWriteNothing) {
+  const TempDir dir;
+  const fs::path out = dir.path() / "x.png";
+  const std::vector<std::string> render = {"render", "builtin:doll", "--out", out.string()};
+  const auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args = render;
+    args.insert(args.end(), extra.begin(), extra.end());
+    return run_cli(dir, args);
+  };
+  for (const std::string size :
+       {"10", "0x10", "10x", "x10", "10x10x10", "axb", "9000x10", "-4x4"}) {
+    SCOPED_TRACE(size);
+    expect_user_error(with({"--size", size}), "--size");
+  }
+  expect_user_error(with({"--size", "8x8", "--strategy", "fastest"}), "fastest");
+  expect_user_error(with({"--size", "8x8", "--time", "-1"}), "--time");
+  expect_user_error(with({"--size", "8x8", "--time", "99"}), "--time");
+  expect_user_error(with({"--size", "8x8", "--time", "nan"}), "--time");
+  expect_user_error(with({"--size", "8x8", "--time", "1", "--frames", "2"}), "--frames");
+  expect_user_error(with({"--size", "8x8", "--frames", "0"}), "--frames");
+  expect_user_error(with({"--size", "8x8", "--frames", "2"}), "--out");  // x.png: no %d
+  expect_user_error(with({"--size", "8x8", "--fov", "180"}), "--fov");
+  expect_user_error(with({"--size", "8x8", "--ao", "-2"}), "--ao");
+  expect_user_error(with({"--size", "8x8", "--eye", "1,2"}), "--eye");
+  expect_user_error(with({"--size", "8x8", "--eye", "0,0,0", "--look-at", "0,0,0"}), "");
+  expect_user_error(with({"--size", "8x8", "--video", "x.mp4"}), "--video");
+  EXPECT_EQ(files_in(dir.path()), (std::vector<std::string>{"stderr.txt", "stdout.txt"}));
+}
+
+// ---- the command line as a whole ---------------------------------------------------------
+
+TEST(CliCommands, EveryCommandsHelpNamesItsOptions) {
+  const TempDir dir;
+  const std::map<std::string, std::vector<std::string>> options = {
+      {"info", {"--json"}},
+      {"export", {"outdir"}},
+      {"stats", {"--strategy", "--time", "--repeats", "--json", "--leaf-size", "--max-depth"}},
+      {"trace",
+       {"--strategy", "--time", "--rays", "--hits", "--quiet", "--leaf-size", "--max-depth"}},
+      {"render",
+       {"--strategy", "--size", "--time", "--frames", "--out", "--shadows", "--ao", "--eye",
+        "--look-at", "--up", "--fov", "--video", "--fps", "--threads"}},
+  };
+  for (const auto& [command, names] : options) {
+    SCOPED_TRACE(command);
+    const CliRun run = run_cli(dir, {command, "--help"});
+    EXPECT_EQ(run.exit_code, 0) << run.err;
+    EXPECT_EQ(run.err, "");
+    for (const std::string& name : names)
+      EXPECT_NE(run.out.find(name), std::string::npos) << name << " in\n" << run.out;
+  }
+  // Commands that trace name every strategy they accept.
+  for (const std::string command : {"stats", "trace", "render"}) {
+    const CliRun run = run_cli(dir, {command, "--help"});
+    for (std::string_view name : strategy_names())
+      EXPECT_NE(run.out.find(name), std::string::npos) << command << ": " << name;
+  }
+}
+
+TEST(CliCommands, TopLevelHelpListsEveryCommand) {
+  const TempDir dir;
+  const CliRun run = run_cli(dir, {"--help"});
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+  for (const char* command : {"info", "export", "stats", "trace", "render"})
+    EXPECT_NE(run.out.find(command), std::string::npos) << command << " in\n" << run.out;
+}
+
+TEST(CliCommands, MistakesOnTheCommandLineAreOneErrorLine) {
+  const TempDir dir;
+  expect_user_error(run_cli(dir, {}), "a command is required");
+  expect_user_error(run_cli(dir, {"frobnicate"}), "frobnicate");
+  expect_user_error(run_cli(dir, {"info"}), "animation");
+  expect_user_error(run_cli(dir, {"info", "builtin:doll", "--frobnicate"}), "--frobnicate");
+  expect_user_error(run_cli(dir, {"trace", "builtin:doll", "--strategy", "fastest", "--rays",
+                                  "r.bin", "--hits", "h.bin"}),
+                    "fastest");
+  expect_user_error(run_cli(dir, {"trace", "builtin:doll", "--hits", "h.bin"}), "--rays");
+  expect_user_error(run_cli(dir, {"stats", "builtin:doll", "--leaf-size", "0"}), "--leaf-size");
+  expect_user_error(run_cli(dir, {"stats", "builtin:doll", "--repeats", "zero"}), "--repeats");
+  expect_user_error(run_cli(dir, {"stats", "builtin:nothing"}), "nothing");
+}
+
+}  // namespace
+}  // namespace bihrt
