@@ -21,6 +21,7 @@
 #include "bihrt/strategies.hpp"
 #include "cli.hpp"
 #include "progress.hpp"
+#include "strategy_options.hpp"
 
 extern char** environ;
 
@@ -34,7 +35,7 @@ constexpr const char* kDefaultFramePattern = "out/frame_%04d.png";
 
 struct RenderCommand {
   std::string animation;
-  std::string strategy = "eager";
+  StrategyOptions strategy;
   std::string size = "800x800";
   float time = 0.0f;
   std::size_t frames = 0;
@@ -234,7 +235,7 @@ void render_single(const RenderCommand& command, Strategy& strategy, Renderer& r
       "%s: %dx%d at T=%g with %s: prepare %.2f ms, trace %.2f ms, shade %.2f ms, "
       "%llu rays, %llu of %zu pixels hit\n",
       out.c_str(), renderer.image().width(), renderer.image().height(), double(command.time),
-      command.strategy.c_str(), prepare_ms, stats.trace_ms, stats.shade_ms,
+      command.strategy.strategy.c_str(), prepare_ms, stats.trace_ms, stats.shade_ms,
       static_cast<unsigned long long>(stats.rays),
       static_cast<unsigned long long>(stats.primary_hits), renderer.prim_ids().size());
 }
@@ -264,7 +265,7 @@ void render_frames(const RenderCommand& command, const FrameNumber& number, floa
   std::printf(
       "%s: %zu frames over T in [0, %g] with %s in %.2f s (%.2f fps); per frame: "
       "prepare %.2f ms, trace %.2f ms, shade %.2f ms\n",
-      pattern.c_str(), command.frames, double(duration), command.strategy.c_str(),
+      pattern.c_str(), command.frames, double(duration), command.strategy.strategy.c_str(),
       total_ms / 1000.0, frames * 1000.0 / total_ms, prepare_ms / frames, trace_ms / frames,
       shade_ms / frames);
 }
@@ -307,7 +308,7 @@ void run_render(const RenderCommand& command) {
                     format_number(duration) + "] (" +
                     std::to_string(loaded.animation.keyframe_count()) + " keyframes)");
   const std::unique_ptr<Strategy> strategy =
-      take(make_strategy(command.strategy, loaded.animation));
+      make_any_strategy(command.strategy.strategy, loaded.animation, command.strategy.bih);
   RenderOptions options;
   options.width = size.width;
   options.height = size.height;
@@ -336,11 +337,7 @@ void add_render(CLI::App& app) {
       "camera is fixed for the whole animation and frames all of it from the front, slightly "
       "above. Prints the time spent preparing the strategy, tracing and shading.");
   render->add_option("animation", command->animation, kAnimationHelp)->required();
-  render
-      ->add_option(
-          "--strategy,-s", command->strategy,
-          "How the acceleration structure follows the animation: " + join_names(strategy_names()))
-      ->capture_default_str();
+  add_strategy_options(*render, command->strategy);
   render->add_option("--size", command->size, "Image size WIDTHxHEIGHT, each 1 to 8192")
       ->capture_default_str();
   command->time_option =

@@ -14,7 +14,7 @@ struct Vec3 {
   constexpr explicit Vec3(float s) : x(s), y(s), z(s) {}
 
   constexpr float operator[](int axis) const { return axis == 0 ? x : (axis == 1 ? y : z); }
-  /// The component of a compile-time axis: a plain load in hot loops, where the branches of
+  /// The component of a compile-time axis: a plain load in hot loops, where the comparisons of
   /// operator[] would cost more than the work.
   template <int kAxis>
   constexpr float get() const {

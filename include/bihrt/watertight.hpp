@@ -15,10 +15,10 @@
 
 namespace bihrt {
 
-/// Per-ray constants of the test, computed once per ray (sec. 3 of the paper).
+/// Per-ray constants of the test (sec. 3 of the paper).
 struct WatertightRay {
   Vec3 origin;
-  int kx = 0, ky = 1, kz = 2;    ///< permutation making z the dominant direction axis
+  int kz = 2;                    ///< the dominant direction axis, which the shear maps to z
   float sx = 0, sy = 0, sz = 0;  ///< shear constants
   bool valid = false;            ///< false for a zero direction, which hits nothing
 };
@@ -27,16 +27,14 @@ inline WatertightRay make_watertight_ray(const Ray& ray) {
   WatertightRay w;
   w.origin = ray.origin;
   const Vec3 d = ray.direction;
-  const Vec3 a{std::fabs(d.x), std::fabs(d.y), std::fabs(d.z)};
-  w.kz = largest_axis(a);
-  w.kx = (w.kz + 1) % 3;
-  w.ky = (w.kx + 1) % 3;
-  // Swapping keeps the winding so that the sign test below does not depend on the direction.
-  if (d[w.kz] < 0.0f) std::swap(w.kx, w.ky);
+  w.kz = largest_axis(Vec3{std::fabs(d.x), std::fabs(d.y), std::fabs(d.z)});
+  // The paper also swaps the other two axes when d[kz] < 0, to keep the winding for backface
+  // culling. Without culling the swap only negates all three weights, which changes no answer.
+  const int kx = (w.kz + 1) % 3, ky = (kx + 1) % 3;
   w.valid = d[w.kz] != 0.0f && is_finite(d);
   if (!w.valid) return w;
-  w.sx = d[w.kx] / d[w.kz];
-  w.sy = d[w.ky] / d[w.kz];
+  w.sx = d[kx] / d[w.kz];
+  w.sy = d[ky] / d[w.kz];
   w.sz = 1.0f / d[w.kz];
   return w;
 }
@@ -46,15 +44,19 @@ struct TriangleHit {
   float t, u, v;
 };
 
-/// Intersects triangle (a, b, c) with the ray; returns true and fills `out` when it is hit at
-/// t in the open interval (tmin, tmax). Both faces count.
-inline bool intersect_triangle(const WatertightRay& r, const Vec3& a, const Vec3& b, const Vec3& c,
-                               float tmin, float tmax, TriangleHit& out) {
-  if (!r.valid) return false;
+namespace detail {
+
+/// The test with the axis permutation fixed at compile time, so that every coordinate is a
+/// plain load (the permutation is the same for all triangles of one ray).
+template <int kZ>
+bool intersect_triangle_permuted(const WatertightRay& r, const Vec3& a, const Vec3& b,
+                                 const Vec3& c, float tmin, float tmax, TriangleHit& out) {
+  constexpr int kX = (kZ + 1) % 3, kY = (kX + 1) % 3;
   const Vec3 ra = a - r.origin, rb = b - r.origin, rc = c - r.origin;
-  const float ax = ra[r.kx] - r.sx * ra[r.kz], ay = ra[r.ky] - r.sy * ra[r.kz];
-  const float bx = rb[r.kx] - r.sx * rb[r.kz], by = rb[r.ky] - r.sy * rb[r.kz];
-  const float cx = rc[r.kx] - r.sx * rc[r.kz], cy = rc[r.ky] - r.sy * rc[r.kz];
+  const float az = ra.get<kZ>(), bz = rb.get<kZ>(), cz = rc.get<kZ>();
+  const float ax = ra.get<kX>() - r.sx * az, ay = ra.get<kY>() - r.sy * az;
+  const float bx = rb.get<kX>() - r.sx * bz, by = rb.get<kY>() - r.sy * bz;
+  const float cx = rc.get<kX>() - r.sx * cz, cy = rc.get<kY>() - r.sy * cz;
   // Scaled barycentric weights of a, b and c: each is the 2D edge function of the opposite edge.
   float wa = cx * by - cy * bx;
   float wb = ax * cy - ay * cx;
@@ -69,11 +71,27 @@ inline bool intersect_triangle(const WatertightRay& r, const Vec3& a, const Vec3
   if ((wa < 0.0f || wb < 0.0f || wc < 0.0f) && (wa > 0.0f || wb > 0.0f || wc > 0.0f)) return false;
   const float det = wa + wb + wc;
   if (det == 0.0f) return false;
-  const float az = r.sz * ra[r.kz], bz = r.sz * rb[r.kz], cz = r.sz * rc[r.kz];
-  const float t = (wa * az + wb * bz + wc * cz) / det;
+  const float t = (wa * (r.sz * az) + wb * (r.sz * bz) + wc * (r.sz * cz)) / det;
   if (!(t > tmin && t < tmax)) return false;
   out = {t, wb / det, wc / det};
   return true;
+}
+
+}  // namespace detail
+
+/// Intersects triangle (a, b, c) with the ray; returns true and fills `out` when it is hit at
+/// t in the open interval (tmin, tmax). Both faces count.
+inline bool intersect_triangle(const WatertightRay& r, const Vec3& a, const Vec3& b, const Vec3& c,
+                               float tmin, float tmax, TriangleHit& out) {
+  if (!r.valid) return false;
+  switch (r.kz) {
+    case 0:
+      return detail::intersect_triangle_permuted<0>(r, a, b, c, tmin, tmax, out);
+    case 1:
+      return detail::intersect_triangle_permuted<1>(r, a, b, c, tmin, tmax, out);
+    default:
+      return detail::intersect_triangle_permuted<2>(r, a, b, c, tmin, tmax, out);
+  }
 }
 
 }  // namespace bihrt
