@@ -1,5 +1,7 @@
 #include "bihrt/bih/bih_strategies.hpp"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <chrono>
 
 #include "bihrt/bih/triangle_leaf.hpp"
@@ -15,16 +17,17 @@ void EagerStrategy::prepare(float time) {
   animation_.blend_positions(time, positions_);
   make_prim_refs(animation_.faces(), positions_, refs_);
   build_bih(refs_, config_, tree_, scratch_);
+  gather_triangles(tree_.prim_ids, animation_.faces(), positions_, triangles_);
 }
 
 Hit EagerStrategy::intersect(const Ray& ray) const {
-  return intersect_triangles(TreeView<BihTree>{tree_, tree_.bounds, tree_.prim_ids},
-                             animation_.faces(), FrameVertices{positions_}, ray);
+  return intersect_triangles(tree_, tree_.bounds, GatheredTriangles{tree_.prim_ids, triangles_},
+                             ray);
 }
 
 bool EagerStrategy::occluded(const Ray& ray) const {
-  return occluded_triangles(TreeView<BihTree>{tree_, tree_.bounds, tree_.prim_ids},
-                            animation_.faces(), FrameVertices{positions_}, ray);
+  return occluded_triangles(tree_, tree_.bounds, GatheredTriangles{tree_.prim_ids, triangles_},
+                            ray);
 }
 
 FrameCounters EagerStrategy::frame_counters() const {
@@ -44,13 +47,11 @@ void LazyStrategy::prepare(float time) {
 }
 
 Hit LazyStrategy::intersect(const Ray& ray) const {
-  return intersect_triangles(TreeView<LazyBih>{tree_, tree_.bounds(), tree_.prim_ids()},
-                             animation_.faces(), FrameVertices{positions_}, ray);
+  return intersect_triangles(tree_, tree_.bounds(), frame_triangles(), ray);
 }
 
 bool LazyStrategy::occluded(const Ray& ray) const {
-  return occluded_triangles(TreeView<LazyBih>{tree_, tree_.bounds(), tree_.prim_ids()},
-                            animation_.faces(), FrameVertices{positions_}, ray);
+  return occluded_triangles(tree_, tree_.bounds(), frame_triangles(), ray);
 }
 
 FrameCounters LazyStrategy::frame_counters() const {
@@ -81,20 +82,21 @@ PrecomputedStrategy::PrecomputedStrategy(const Animation& animation, const BihCo
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
+BlendedTriangles PrecomputedStrategy::triangles_at(const KeyframeTime& at) const {
+  return {trees_[at.pair].prim_ids, animation_.faces(), animation_.pair_start(at.pair),
+          animation_.pair_end(at.pair), at.t};
+}
+
 Hit PrecomputedStrategy::intersect(const Ray& ray) const {
   const KeyframeTime at = time_of(ray);
   const BihTree& tree = trees_[at.pair];
-  return intersect_triangles(
-      TreeView<BihTree>{tree, tree.bounds, tree.prim_ids}, animation_.faces(),
-      BlendedVertices{animation_.pair_start(at.pair), animation_.pair_end(at.pair), at.t}, ray);
+  return intersect_triangles(tree, tree.bounds, triangles_at(at), ray);
 }
 
 bool PrecomputedStrategy::occluded(const Ray& ray) const {
   const KeyframeTime at = time_of(ray);
   const BihTree& tree = trees_[at.pair];
-  return occluded_triangles(
-      TreeView<BihTree>{tree, tree.bounds, tree.prim_ids}, animation_.faces(),
-      BlendedVertices{animation_.pair_start(at.pair), animation_.pair_end(at.pair), at.t}, ray);
+  return occluded_triangles(tree, tree.bounds, triangles_at(at), ray);
 }
 
 FrameCounters PrecomputedStrategy::frame_counters() const {
@@ -121,6 +123,19 @@ std::optional<TreeStats> bih_tree_stats(const Strategy& strategy, float time) {
     return compute_tree_stats(tree, tree.bounds);
   }
   return std::nullopt;
+}
+
+// ---- leaves ------------------------------------------------------------------------------
+
+void gather_triangles(std::span<const std::uint32_t> prim_ids, std::span<const Face> faces,
+                      std::span<const Vec3> positions, std::vector<TriangleVertices>& out) {
+  out.resize(prim_ids.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, prim_ids.size(), 8192), [&](const auto& r) {
+    for (std::size_t i = r.begin(); i < r.end(); ++i) {
+      const Face& f = faces[prim_ids[i]];
+      out[i] = {positions[f[0]], positions[f[1]], positions[f[2]]};
+    }
+  });
 }
 
 }  // namespace bihrt

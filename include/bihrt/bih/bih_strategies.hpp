@@ -19,6 +19,7 @@
 #include "bihrt/bih/lazy_bih.hpp"
 #include "bihrt/bih/prim_ref.hpp"
 #include "bihrt/bih/tree_stats.hpp"
+#include "bihrt/bih/triangle_leaf.hpp"
 #include "bihrt/strategy.hpp"
 
 namespace bihrt {
@@ -34,7 +35,9 @@ class EagerStrategy final : public Strategy {
   using Strategy::intersect;
   using Strategy::occluded;
   FrameCounters frame_counters() const override;
-  std::size_t memory_bytes() const override { return tree_.memory_bytes(); }
+  std::size_t memory_bytes() const override {
+    return tree_.memory_bytes() + triangles_.size() * sizeof(TriangleVertices);
+  }
 
   const BihTree& tree() const { return tree_; }
 
@@ -45,6 +48,7 @@ class EagerStrategy final : public Strategy {
   std::vector<PrimRef> refs_;
   BihBuildScratch scratch_;
   BihTree tree_;
+  std::vector<TriangleVertices> triangles_;  // the frame's triangles in leaf order
 };
 
 class LazyStrategy final : public Strategy {
@@ -63,6 +67,10 @@ class LazyStrategy final : public Strategy {
   const LazyBih& tree() const { return tree_; }
 
  private:
+  FrameTriangles frame_triangles() const {
+    return {tree_.prim_ids(), animation_.faces(), positions_};
+  }
+
   const Animation& animation_;
   BihConfig config_;
   std::vector<Vec3> positions_;
@@ -95,6 +103,7 @@ class PrecomputedStrategy final : public Strategy {
   KeyframeTime time_of(const Ray& ray) const {
     return ray.has_own_time() ? animation_.locate(ray.time) : prepared_;
   }
+  BlendedTriangles triangles_at(const KeyframeTime& at) const;
 
   const Animation& animation_;
   BihConfig config_;

@@ -1,6 +1,6 @@
 // Leaf callbacks that intersect triangles, and the two queries built from them.
 //
-// Where a leaf's vertices come from is a policy: a frame's blended positions (eager, lazy), or
+// Where a leaf's triangles come from is a policy: a frame's blended positions (eager, lazy), or
 // two keyframes blended to the ray's own time (precomputed). Both blend through lerp() in
 // vec3.hpp, so a precomputed tree at local time t tests bit for bit the triangles that an eager
 // tree built at t tests.
@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <span>
+#include <vector>
 
 #include "bihrt/animation.hpp"
 #include "bihrt/bih/traversal.hpp"
@@ -17,49 +18,80 @@
 
 namespace bihrt {
 
-/// Vertices stored for the frame.
-struct FrameVertices {
-  std::span<const Vec3> positions;
-  Vec3 operator()(std::uint32_t i) const { return positions[i]; }
+/// One triangle of a leaf: its index in the mesh and its three vertices.
+struct LeafTriangle {
+  std::uint32_t prim;
+  Vec3 a, b, c;
 };
 
-/// Vertices blended between two keyframes at local time t, on demand.
-struct BlendedVertices {
+/// The three vertices of a triangle, stored together.
+struct TriangleVertices {
+  Vec3 a, b, c;
+};
+
+// Leaf policies: where the triangle in slot i of the tree's id array comes from.
+
+/// A frame's blended positions, reached through the mesh's faces (lazy: no time to gather).
+struct FrameTriangles {
+  std::span<const std::uint32_t> prim_ids;
+  std::span<const Face> faces;
+  std::span<const Vec3> positions;
+  LeafTriangle operator()(std::uint32_t slot) const {
+    const std::uint32_t prim = prim_ids[slot];
+    const Face& f = faces[prim];
+    return {prim, positions[f[0]], positions[f[1]], positions[f[2]]};
+  }
+};
+
+/// A frame's triangles copied in leaf order after the build (eager): one contiguous read per
+/// triangle instead of an id, a face and three scattered vertices.
+struct GatheredTriangles {
+  std::span<const std::uint32_t> prim_ids;
+  std::span<const TriangleVertices> vertices;  ///< in slot order
+  LeafTriangle operator()(std::uint32_t slot) const {
+    const TriangleVertices& v = vertices[slot];
+    return {prim_ids[slot], v.a, v.b, v.c};
+  }
+};
+
+/// Two keyframes blended to local time t on demand (precomputed keyframe-pair trees).
+struct BlendedTriangles {
+  std::span<const std::uint32_t> prim_ids;
+  std::span<const Face> faces;
   std::span<const Vec3> start, end;
   float t;
-  Vec3 operator()(std::uint32_t i) const { return lerp(start[i], end[i], t); }
+  LeafTriangle operator()(std::uint32_t slot) const {
+    const std::uint32_t prim = prim_ids[slot];
+    const Face& f = faces[prim];
+    return {prim, lerp(start[f[0]], end[f[0]], t), lerp(start[f[1]], end[f[1]], t),
+            lerp(start[f[2]], end[f[2]], t)};
+  }
 };
 
-/// What traversal needs to know of a tree: its nodes, bounds and leaf ids.
-template <class NodeSource>
-struct TreeView {
-  const NodeSource& nodes;
-  const BBox& bounds;
-  std::span<const std::uint32_t> prim_ids;
-};
+/// Copies the triangles of `prim_ids` in that order, in parallel (GatheredTriangles' storage).
+void gather_triangles(std::span<const std::uint32_t> prim_ids, std::span<const Face> faces,
+                      std::span<const Vec3> positions, std::vector<TriangleVertices>& out);
 
 /// Nearest hit among the triangles of the leaves the ray reaches. Of triangles hit at exactly
 /// the same t (a shared edge, a duplicate) the lowest index wins, as in the brute-force
 /// reference: the answer then depends only on the triangles, never on the tree's shape or the
 /// order of a leaf, so eager and lazy trees (and the reference) agree to the bit.
-template <class NodeSource, class Vertices>
-Hit intersect_triangles(const TreeView<NodeSource>& tree, std::span<const Face> faces,
-                        const Vertices& vertex, const Ray& ray) {
+template <class NodeSource, class Triangles>
+Hit intersect_triangles(const NodeSource& nodes, const BBox& bounds, const Triangles& triangle,
+                        const Ray& ray) {
   const WatertightRay w = make_watertight_ray(ray);
   Hit hit;
   float tmax = ray.tmax;
-  traverse_bih(tree.nodes, tree.bounds, ray, tmax,
+  traverse_bih(nodes, bounds, ray, tmax,
                [&](std::uint32_t first, std::uint32_t count, float& nearest) {
                  for (std::uint32_t i = first; i < first + count; ++i) {
-                   const std::uint32_t prim = tree.prim_ids[i];
-                   const Face& f = faces[prim];
+                   const LeafTriangle tri = triangle(i);
                    // Once something is hit, test up to and including its t, to see ties.
                    const float bound = hit.found() ? std::nextafter(nearest, kInfinity) : nearest;
                    TriangleHit th;
-                   if (intersect_triangle(w, vertex(f[0]), vertex(f[1]), vertex(f[2]), ray.tmin,
-                                          bound, th) &&
-                       (th.t < nearest || prim < hit.prim)) {
-                     hit = {th.t, prim, th.u, th.v};
+                   if (intersect_triangle(w, tri.a, tri.b, tri.c, ray.tmin, bound, th) &&
+                       (th.t < nearest || tri.prim < hit.prim)) {
+                     hit = {th.t, tri.prim, th.u, th.v};
                      nearest = th.t;
                    }
                  }
@@ -69,23 +101,22 @@ Hit intersect_triangles(const TreeView<NodeSource>& tree, std::span<const Face> 
 }
 
 /// True if any triangle is hit in (tmin, tmax); stops at the first one found.
-template <class NodeSource, class Vertices>
-bool occluded_triangles(const TreeView<NodeSource>& tree, std::span<const Face> faces,
-                        const Vertices& vertex, const Ray& ray) {
+template <class NodeSource, class Triangles>
+bool occluded_triangles(const NodeSource& nodes, const BBox& bounds, const Triangles& triangle,
+                        const Ray& ray) {
   const WatertightRay w = make_watertight_ray(ray);
   bool hit = false;
   float tmax = ray.tmax;
-  traverse_bih(
-      tree.nodes, tree.bounds, ray, tmax,
-      [&](std::uint32_t first, std::uint32_t count, float& limit) {
-        for (std::uint32_t i = first; i < first + count; ++i) {
-          const Face& f = faces[tree.prim_ids[i]];
-          TriangleHit th;
-          if (intersect_triangle(w, vertex(f[0]), vertex(f[1]), vertex(f[2]), ray.tmin, limit, th))
-            return hit = true;
-        }
-        return false;
-      });
+  traverse_bih(nodes, bounds, ray, tmax,
+               [&](std::uint32_t first, std::uint32_t count, float& limit) {
+                 for (std::uint32_t i = first; i < first + count; ++i) {
+                   const LeafTriangle tri = triangle(i);
+                   TriangleHit th;
+                   if (intersect_triangle(w, tri.a, tri.b, tri.c, ray.tmin, limit, th))
+                     return hit = true;
+                 }
+                 return false;
+               });
   return hit;
 }
 
