@@ -1,6 +1,10 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Scenes, rays and hit comparisons the tests share, compiled once.
+add_library(bihrt_test_support STATIC test_scenes.cpp strategy_checks.cpp)
+target_link_libraries(bihrt_test_support PUBLIC bihrt GTest::gtest PRIVATE bihrt_warnings bihrt_machine)
+
 # One executable per test file, so that each area builds and runs on its own.
 # Files named embree_*_test.cpp need the Embree backend.
 file(GLOB bihrt_test_sources CONFIGURE_DEPENDS *_test.cpp)
@@ -9,8 +13,8 @@ foreach(source IN LISTS bihrt_test_sources)
   if(name MATCHES "^embree_" AND NOT BIHRT_WITH_EMBREE)
     continue()
   endif()
-  add_executable(${name} ${source} test_scenes.cpp strategy_checks.cpp)
-  target_link_libraries(${name} PRIVATE bihrt GTest::gtest_main bihrt_warnings bihrt_machine)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE bihrt_test_support GTest::gtest_main bihrt_warnings bihrt_machine)
   if(BIHRT_WITH_EMBREE)
     target_link_libraries(${name} PRIVATE bihrt_embree)
   endif()

@@ -26,25 +26,7 @@ std::unique_ptr<Strategy> make(std::string_view name, const Animation& animation
 /// Every tree strategy at each time gives the reference's hits on `rays_per_time` rays.
 void expect_all_strategies_match(const Animation& animation, std::vector<float> times,
                                  std::size_t rays_per_time, const BihConfig& config = {}) {
-  std::vector<std::unique_ptr<Strategy>> strategies;
-  for (std::string_view name : kTreeStrategies) strategies.push_back(make(name, animation, config));
-  std::uint32_t seed = 1;
-  for (float time : times) {
-    const auto rays = test::make_test_rays(animation, time, rays_per_time, seed++);
-    const auto expected = test::reference_hits(animation, time, rays);
-    for (auto& strategy : strategies) {
-      strategy->prepare(time);
-      const test::Agreement a = test::compare_hits(animation, time, *strategy, rays, expected);
-      EXPECT_TRUE(a.perfect()) << strategy->name() << " at T=" << time << ": "
-                               << a.hit_miss_mismatch << " hit/miss, " << a.t_mismatch << " t, "
-                               << a.prim_mismatch << " prim, " << a.occluded_mismatch
-                               << " occluded mismatches of " << a.rays
-                               << "; first: " << a.first_failure;
-      // Ties go to the lowest triangle index in every tree, as in the reference.
-      EXPECT_EQ(a.tie_differences, 0u) << strategy->name() << " at T=" << time;
-      EXPECT_GT(a.hits, rays_per_time / 10) << "too few hits to be a meaningful test";
-    }
-  }
+  test::expect_tree_strategies_match_reference(animation, times, rays_per_time, 0.1f, config);
 }
 
 TEST(BihStrategies, MovingTriangleSoupMatchesBruteForce) {

@@ -4,8 +4,12 @@
 #include <cmath>
 #include <sstream>
 
+#include <gtest/gtest.h>
+
 #include "bihrt/brute_force.hpp"
+#include "bihrt/strategies.hpp"
 #include "bihrt/watertight.hpp"
+#include "test_scenes.hpp"
 
 namespace bihrt::test {
 
@@ -75,6 +79,37 @@ Agreement compare_hits(const Animation& animation, float time, const Strategy& s
       a.first_tie = describe(i, rays[i], got, want);
   }
   return a;
+}
+
+void expect_tree_strategies_match_reference(const Animation& animation,
+                                            const std::vector<float>& times,
+                                            std::size_t rays_per_time, float min_hit_fraction,
+                                            const BihConfig& config) {
+  std::vector<std::unique_ptr<Strategy>> strategies;
+  for (std::string_view name : {"eager", "lazy", "precomputed", "precomputed-sah"}) {
+    auto made = make_strategy(name, animation, config);
+    ASSERT_TRUE(made) << made.error().message;
+    strategies.push_back(std::move(made).value());
+  }
+  std::uint32_t seed = 1;
+  for (float time : times) {
+    const auto rays = make_test_rays(animation, time, rays_per_time, seed++);
+    const auto expected = reference_hits(animation, time, rays);
+    for (auto& strategy : strategies) {
+      strategy->prepare(time);
+      const Agreement a = compare_hits(animation, time, *strategy, rays, expected);
+      EXPECT_TRUE(a.perfect()) << strategy->name() << " at T=" << time << ": "
+                               << a.hit_miss_mismatch << " hit/miss, " << a.t_mismatch << " t, "
+                               << a.prim_mismatch << " prim, " << a.occluded_mismatch
+                               << " occluded mismatches of " << a.rays
+                               << "; first: " << a.first_failure;
+      // Ties go to the lowest triangle index in every tree, as in the reference.
+      EXPECT_EQ(a.tie_differences, 0u)
+          << strategy->name() << " at T=" << time << ": " << a.first_tie;
+      EXPECT_GE(float(a.hits), min_hit_fraction * float(rays_per_time))
+          << "too few hits to be a meaningful test";
+    }
+  }
 }
 
 }  // namespace bihrt::test

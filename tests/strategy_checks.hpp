@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "bihrt/animation.hpp"
+#include "bihrt/bih/bih_config.hpp"
 #include "bihrt/ray.hpp"
 #include "bihrt/strategy.hpp"
 
@@ -37,5 +38,13 @@ std::vector<Hit> reference_hits(const Animation& animation, float time,
 /// lies at the same t (a tie), checked by intersecting that triangle alone.
 Agreement compare_hits(const Animation& animation, float time, const Strategy& strategy,
                        const std::vector<Ray>& rays, const std::vector<Hit>& expected);
+
+/// The BIH strategies (eager, lazy, precomputed, precomputed-sah), each prepared at every time,
+/// give the reference's hits on `rays_per_time` test rays: no mismatch, no tie resolved
+/// differently, and at least `min_hit_fraction` of the rays hitting (a meaningful test).
+void expect_tree_strategies_match_reference(const Animation& animation,
+                                            const std::vector<float>& times,
+                                            std::size_t rays_per_time, float min_hit_fraction,
+                                            const BihConfig& config = {});
 
 }  // namespace bihrt::test

@@ -1,6 +1,8 @@
 #include "bihrt/bench/machine_facts.hpp"
 
 #include <fstream>
+#include <string>
+#include <utility>
 
 namespace bihrt {
 
@@ -18,26 +20,30 @@ std::string cpu_model() {
 }
 
 std::string compiled_isa() {
-  std::string isa;
-  const auto add = [&](const char* name) {
-    if (!isa.empty()) isa += ' ';
-    isa += name;
-  };
+  // Instruction-set extensions this build was compiled for (BIHRT_NATIVE), as the compiler says.
+  constexpr std::pair<bool, const char*> kExtensions[] = {
 #ifdef __SSE4_2__
-  add("SSE4.2");
+      {true, "SSE4.2"},
 #endif
 #ifdef __AVX__
-  add("AVX");
+      {true, "AVX"},
 #endif
 #ifdef __AVX2__
-  add("AVX2");
+      {true, "AVX2"},
 #endif
 #ifdef __FMA__
-  add("FMA");
+      {true, "FMA"},
 #endif
 #ifdef __AVX512F__
-  add("AVX-512F");
+      {true, "AVX-512F"},
 #endif
+      {false, ""}};
+  std::string isa;
+  for (const auto& [present, name] : kExtensions) {
+    if (!present) continue;
+    if (!isa.empty()) isa += ' ';
+    isa += name;
+  }
   return isa.empty() ? "baseline x86-64" : isa;
 }
 
