@@ -75,7 +75,7 @@ PrecomputedStrategy::PrecomputedStrategy(const Animation& animation, const BihCo
                          refs);
     build_bih(refs, config_, trees_[pair], scratch);
     // The tree keeps only nodes and ids; shed the worst-case reserve of the node array.
-    trees_[pair].nodes.resize(trees_[pair].node_count);
+    trees_[pair].nodes.resize(trees_[pair].node_slots);
     trees_[pair].nodes.shrink_to_fit();
   }
   setup_ms_ =

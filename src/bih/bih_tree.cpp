@@ -36,22 +36,28 @@ void radix_sort_keys(std::vector<std::uint64_t>& keys, std::vector<std::uint64_t
 class PartitionBuild {
  public:
   PartitionBuild(std::span<PrimRef> refs, const BihConfig& config, const GlobalGrid& grid,
-                 BihTree& tree, std::atomic<std::uint32_t>& node_count)
-      : refs_(refs), config_(config), grid_(grid), tree_(tree), node_count_(node_count) {}
+                 BihTree& tree, std::atomic<std::uint32_t>& node_slots)
+      : refs_(refs), config_(config), grid_(grid), tree_(tree), node_slots_(node_slots) {}
 
-  void build(std::uint32_t index, const NodeTask& task) {
+  /// Builds node `index` over the task and returns the number of nodes of its subtree.
+  std::uint32_t build(std::uint32_t index, const NodeTask& task) {
     const NodeSplit split = split_node(refs_, task, config_, grid_);
     if (split.is_leaf) {
       for (std::uint32_t i = task.begin; i < task.end; ++i) tree_.prim_ids[i] = refs_[i].prim;
       tree_.nodes[index] = BihNode::leaf(task.begin, task.size());
-      return;
+      return 1;
     }
-    const std::uint32_t left = node_count_.fetch_add(2, std::memory_order_relaxed);
+    const std::uint32_t left = node_slots_.fetch_add(2, std::memory_order_relaxed);
     tree_.nodes[index] = BihNode::inner(split.axis, left, split.clip_left, split.clip_right);
-    if (task.size() > config_.parallel_threshold)
-      tbb::parallel_invoke([&] { build(left, split.left); }, [&] { build(left + 1, split.right); });
-    else
-      build(left, split.left), build(left + 1, split.right);
+    std::uint32_t left_nodes = 0, right_nodes = 0;
+    if (task.size() > config_.parallel_threshold) {
+      tbb::parallel_invoke([&] { left_nodes = build(left, split.left); },
+                           [&] { right_nodes = build(left + 1, split.right); });
+    } else {
+      left_nodes = build(left, split.left);
+      right_nodes = build(left + 1, split.right);
+    }
+    return 1 + left_nodes + right_nodes;
   }
 
  private:
@@ -59,7 +65,7 @@ class PartitionBuild {
   const BihConfig& config_;
   const GlobalGrid& grid_;
   BihTree& tree_;
-  std::atomic<std::uint32_t>& node_count_;
+  std::atomic<std::uint32_t>& node_slots_;
 };
 
 /// The global heuristic on sorted keys (see global_grid.hpp): a node's refs are a contiguous
@@ -69,6 +75,15 @@ class PartitionBuild {
 /// finest cell, where PartitionBuild takes over.
 class SortedBuild {
  public:
+  /// Parallel tasks claim node slots in blocks of this many, so that two threads neither
+  /// contend for one counter per node nor write neighbouring nodes of one cache line.
+  static constexpr std::uint32_t kBlockSlots = 128;
+
+  /// Slots needed for n refs: 2n - 1 nodes, plus a partly used block per parallel task.
+  static std::size_t slots_needed(std::size_t n, const BihConfig& config) {
+    return 2 * n + kBlockSlots * (2 * n / std::max(config.parallel_threshold, 1u) + 2);
+  }
+
   SortedBuild(std::span<PrimRef> sorted, std::span<const std::uint32_t> keys,
               const BihConfig& config, const GlobalGrid& grid, BihTree& tree)
       : sorted_(sorted),
@@ -76,18 +91,39 @@ class SortedBuild {
         config_(config),
         grid_(grid),
         tree_(tree),
-        within_cell_(sorted, config, grid, tree, node_count_) {}
+        within_cell_(sorted, config, grid, tree, node_slots_) {}
 
-  /// Builds the whole tree and returns its node count.
-  std::uint32_t run(const BBox& bounds) {
-    bounds_ = bounds;
-    build(0, 0, std::uint32_t(sorted_.size()), 0);
-    return node_count_.load();
+  /// Builds the whole tree, setting its node count and slot extent.
+  void run() {
+    bounds_ = tree_.bounds;
+    Block block;
+    tree_.node_count = build(0, 0, std::uint32_t(sorted_.size()), 0, block).nodes;
+    tree_.node_slots = node_slots_.load();
   }
 
  private:
-  /// Builds node `index` over sorted[begin, end) and returns the box of its refs.
-  BBox build(std::uint32_t index, std::uint32_t begin, std::uint32_t end, std::uint32_t depth) {
+  /// Slots [next, end) claimed by one task.
+  struct Block {
+    std::uint32_t next = 0, end = 0;
+  };
+  struct Subtree {
+    BBox box;
+    std::uint32_t nodes;
+  };
+
+  std::uint32_t claim_pair(Block& block) {
+    if (block.next == block.end) {
+      block.next = node_slots_.fetch_add(kBlockSlots, std::memory_order_relaxed);
+      block.end = block.next + kBlockSlots;
+    }
+    const std::uint32_t left = block.next;
+    block.next += 2;
+    return left;
+  }
+
+  /// Builds node `index` over sorted[begin, end).
+  Subtree build(std::uint32_t index, std::uint32_t begin, std::uint32_t end, std::uint32_t depth,
+                Block& block) {
     if (end - begin <= config_.max_leaf_size || depth >= config_.max_depth)
       return leaf(index, begin, end);
     const std::uint32_t differing = keys_[begin] ^ keys_[end - 1];
@@ -99,18 +135,19 @@ class SortedBuild {
         std::partition_point(keys + begin, keys + end,
                              [mask](std::uint32_t k) { return (k & mask) == 0; }) -
         keys);
-    const std::uint32_t left = node_count_.fetch_add(2, std::memory_order_relaxed);
-    BBox left_box, right_box;
+    const std::uint32_t left = claim_pair(block);
+    Subtree l, r;
     if (end - begin > config_.parallel_threshold) {
-      tbb::parallel_invoke([&] { left_box = build(left, begin, middle, depth + 1); },
-                           [&] { right_box = build(left + 1, middle, end, depth + 1); });
+      Block right_block;
+      tbb::parallel_invoke([&] { l = build(left, begin, middle, depth + 1, block); },
+                           [&] { r = build(left + 1, middle, end, depth + 1, right_block); });
     } else {
-      left_box = build(left, begin, middle, depth + 1);
-      right_box = build(left + 1, middle, end, depth + 1);
+      l = build(left, begin, middle, depth + 1, block);
+      r = build(left + 1, middle, end, depth + 1, block);
     }
     const int axis = grid_.axis_of_bit(bit);
-    tree_.nodes[index] = BihNode::inner(axis, left, left_box.max[axis], right_box.min[axis]);
-    return left_box.extend(right_box);
+    tree_.nodes[index] = BihNode::inner(axis, left, l.box.max[axis], r.box.min[axis]);
+    return {l.box.extend(r.box), 1 + l.nodes + r.nodes};
   }
 
   BBox box_of(std::uint32_t begin, std::uint32_t end) const {
@@ -119,17 +156,18 @@ class SortedBuild {
     return box;
   }
 
-  BBox leaf(std::uint32_t index, std::uint32_t begin, std::uint32_t end) {
+  Subtree leaf(std::uint32_t index, std::uint32_t begin, std::uint32_t end) {
     for (std::uint32_t i = begin; i < end; ++i) tree_.prim_ids[i] = sorted_[i].prim;
     tree_.nodes[index] = BihNode::leaf(begin, end - begin);
-    return box_of(begin, end);
+    return {box_of(begin, end), 1};
   }
 
   /// Refs that share the finest cell are split by partitioning, as the lazy tree does.
-  BBox within_cell(std::uint32_t index, std::uint32_t begin, std::uint32_t end,
-                   std::uint32_t depth) {
-    within_cell_.build(index, {begin, end, keys_[begin], keys_[begin], bounds_, depth});
-    return box_of(begin, end);
+  Subtree within_cell(std::uint32_t index, std::uint32_t begin, std::uint32_t end,
+                      std::uint32_t depth) {
+    const std::uint32_t nodes =
+        within_cell_.build(index, {begin, end, keys_[begin], keys_[begin], bounds_, depth});
+    return {box_of(begin, end), nodes};
   }
 
   std::span<PrimRef> sorted_;
@@ -138,7 +176,7 @@ class SortedBuild {
   const GlobalGrid& grid_;
   BihTree& tree_;
   BBox bounds_;
-  std::atomic<std::uint32_t> node_count_{1};
+  std::atomic<std::uint32_t> node_slots_{1};
   PartitionBuild within_cell_;
 };
 
@@ -167,9 +205,9 @@ void build_bih(std::span<PrimRef> refs, const BihConfig& config, BihTree& tree,
   assert(refs.size() <= BihNode::kMaxIndex / 2);
   tree.bounds = bounds_of(refs);
   // Every inner node has two non-empty children, so n refs make at most 2n - 1 nodes.
-  tree.nodes.resize(std::max<std::size_t>(1, 2 * refs.size()));
+  tree.nodes.resize(std::max<std::size_t>(1, SortedBuild::slots_needed(refs.size(), config)));
   tree.prim_ids.resize(refs.size());
-  tree.node_count = 1;
+  tree.node_count = tree.node_slots = 1;
   if (refs.empty()) {
     tree.nodes[0] = BihNode::leaf(0, 0);
     return;
@@ -178,13 +216,13 @@ void build_bih(std::span<PrimRef> refs, const BihConfig& config, BihTree& tree,
   assign_keys(refs, grid);
   if (config.heuristic == SplitHeuristic::kGlobal) {
     sort_by_key(refs, scratch);
-    tree.node_count =
-        SortedBuild(scratch.sorted, scratch.sorted_keys, config, grid, tree).run(tree.bounds);
+    SortedBuild(scratch.sorted, scratch.sorted_keys, config, grid, tree).run();
     return;
   }
-  std::atomic<std::uint32_t> node_count{1};
-  PartitionBuild(refs, config, grid, tree, node_count).build(0, root_task(refs, tree.bounds));
-  tree.node_count = node_count.load();
+  std::atomic<std::uint32_t> node_slots{1};
+  tree.node_count =
+      PartitionBuild(refs, config, grid, tree, node_slots).build(0, root_task(refs, tree.bounds));
+  tree.node_slots = node_slots.load();
 }
 
 void build_bih(std::span<PrimRef> refs, const BihConfig& config, BihTree& tree) {

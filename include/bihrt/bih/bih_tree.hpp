@@ -17,16 +17,18 @@
 namespace bihrt {
 
 struct BihTree {
-  /// nodes[0] is the root; child pairs follow depth-first. Sized for the worst case (2n) so a
-  /// rebuild never reallocates; only the first node_count are in use.
+  /// nodes[0] is the root; child pairs follow depth-first. Sized for the worst case so a
+  /// rebuild never reallocates; the first node_slots are in use. Parallel build tasks claim
+  /// nodes in blocks, so a few slots in that range may be unused gaps.
   std::vector<BihNode> nodes;
-  std::uint32_t node_count = 0;
+  std::uint32_t node_count = 0;         ///< nodes in the tree
+  std::uint32_t node_slots = 0;         ///< extent of `nodes` in use, gaps included
   std::vector<std::uint32_t> prim_ids;  ///< leaves' ranges index into this
   BBox bounds;                          ///< box of all refs: traversal clips the ray to it first
 
   /// Bytes of the nodes in use and the triangle ids.
   std::size_t memory_bytes() const {
-    return node_count * sizeof(BihNode) + prim_ids.size() * sizeof(std::uint32_t);
+    return node_slots * sizeof(BihNode) + prim_ids.size() * sizeof(std::uint32_t);
   }
   /// The node array is indexed as a node source by traversal.
   const BihNode& node(std::uint32_t index) const { return nodes[index]; }
