@@ -14,7 +14,9 @@
 namespace bihrt {
 namespace {
 
-bool smoke() { return std::getenv("BIHRT_BENCH_SMOKE") != nullptr; }
+bool smoke() {
+  return std::getenv("BIHRT_BENCH_SMOKE") != nullptr;
+}
 
 const Animation& animation(const std::string& name) {
   static std::map<std::string, Animation> cache;
@@ -28,8 +30,8 @@ const Animation& animation(const std::string& name) {
 }
 
 void report_triangles(benchmark::State& state, std::size_t triangles) {
-  state.counters["Mtris/s"] = benchmark::Counter(double(triangles) * 1e-6,
-                                                 benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["Mtris/s"] =
+      benchmark::Counter(double(triangles) * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["tris"] = double(triangles);
 }
 
@@ -93,8 +95,8 @@ void register_all() {
                                  name, SplitHeuristic::kGlobal)
         ->Unit(benchmark::kMillisecond)
         ->Iterations(smoke() ? 1 : 3);
-    benchmark::RegisterBenchmark(("precomputed_setup_sah/" + name).c_str(), precomputed_setup,
-                                 name, SplitHeuristic::kSah)
+    benchmark::RegisterBenchmark(("precomputed_setup_sah/" + name).c_str(), precomputed_setup, name,
+                                 SplitHeuristic::kSah)
         ->Unit(benchmark::kMillisecond)
         ->Iterations(smoke() ? 1 : 3);
   }

@@ -7,8 +7,9 @@ namespace bihrt {
 
 /// How an inner node's split plane is chosen.
 enum class SplitHeuristic : std::uint8_t {
-  /// Wächter & Keller 2006, sec. 2.1: halve the global candidate box on its longest axis. O(n)
-  /// per level and no scoring, the right choice for trees rebuilt every frame.
+  /// Wächter & Keller 2006, sec. 2.1: halve the global candidate box on its longest axis. No
+  /// scoring, and built from one sort of per-triangle keys (global_grid.hpp): the right choice
+  /// for trees rebuilt every frame.
   kGlobal,
   /// Binned surface area heuristic over the node's centroids (Wald 2007's binning, applied to
   /// BIH clip planes). Slower to build, cheaper to trace: for trees built once.
