@@ -18,6 +18,7 @@
 #include "bihrt/brute_force.hpp"
 #include "bihrt/render/camera.hpp"
 #include "bihrt/strategies.hpp"
+#include "cli_runner.hpp"
 #include "temp_dir.hpp"
 #include "test_scenes.hpp"
 #if BIHRT_WITH_EMBREE
@@ -359,38 +360,10 @@ TEST(BenchReport, TablesAndChartHaveOneEntryPerRow) {
 
 // ---- the command line ----------------------------------------------------------------------
 
-struct CliRun {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-CliRun run_cli(const test::TempDir& dir, const std::vector<std::string>& args) {
-  const fs::path out = dir.path() / "stdout.txt", err = dir.path() / "stderr.txt";
-  std::string command = std::string("'") + BIHRT_CLI_PATH + "'";
-  for (const std::string& arg : args) command += " '" + arg + "'";  // no quotes in our args
-  command += " >'" + out.string() + "' 2>'" + err.string() + "'";
-  const int status = std::system(command.c_str());
-  CliRun run;
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  run.out = read_text(out);
-  run.err = read_text(err);
-  return run;
-}
-
-void expect_user_error(const CliRun& run, const std::string& expected_part) {
-  EXPECT_EQ(run.exit_code, 2) << run.err;
-  EXPECT_EQ(run.err.rfind("bihrt: error: ", 0), 0u) << run.err;
-  EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
-  EXPECT_NE(run.err.find(expected_part), std::string::npos) << run.err;
-}
+using test::CliRun;
+using test::expect_user_error;
+using test::read_text;
+using test::run_cli;
 
 TEST(BenchCli, QuickRunsEveryRowOfTheTableAndEveryCheckPasses) {
   const test::TempDir dir;
