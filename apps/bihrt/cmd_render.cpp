@@ -196,12 +196,6 @@ void encode_video(const std::filesystem::path& ffmpeg, const std::string& patter
   }
 }
 
-std::string format_number(float value) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%g", double(value));
-  return text;
-}
-
 float frame_time(std::size_t frame, std::size_t frames, float duration) {
   if (frames <= 1) return 0.0f;
   return std::min(duration, duration * float(frame) / float(frames - 1));
@@ -303,10 +297,7 @@ void run_render(const RenderCommand& command) {
 
   const LoadedAnimation loaded = take(load_animation(command.animation));
   const float duration = loaded.animation.duration();
-  if (!animated && !(command.time >= 0.0f && command.time <= duration))
-    throw UserError("--time " + format_number(command.time) + " is outside the animation, [0, " +
-                    format_number(duration) + "] (" +
-                    std::to_string(loaded.animation.keyframe_count()) + " keyframes)");
+  if (!animated) check_time_in_animation(command.time, loaded.animation);
   const std::unique_ptr<Strategy> strategy =
       make_any_strategy(command.strategy.strategy, loaded.animation, command.strategy.bih);
   RenderOptions options;

@@ -45,10 +45,7 @@ double median_prepare_ms(Strategy& strategy, float time, int repeats) {
 void run_stats(const StatsOptions& options) {
   const LoadedAnimation loaded = take(load_animation(options.animation));
   const Animation& animation = loaded.animation;
-  // Written so that NaN fails too: it is neither inside nor outside by < and >.
-  if (!(options.time >= 0.0f && options.time <= animation.duration()))
-    throw UserError("--time " + std::to_string(options.time) + " is outside the animation [0, " +
-                    std::to_string(animation.duration()) + "]");
+  check_time_in_animation(options.time, animation);
   auto strategy = make_any_strategy(options.strategy.strategy, animation, options.strategy.bih);
   const double prepare_ms = median_prepare_ms(*strategy, options.time, options.repeats);
   const auto expand_start = std::chrono::steady_clock::now();

@@ -29,10 +29,7 @@ struct TraceOptions {
 void run_trace(const TraceOptions& options) {
   const LoadedAnimation loaded = take(load_animation(options.animation));
   const Animation& animation = loaded.animation;
-  // Written so that NaN fails too: it is neither inside nor outside by < and >.
-  if (!(options.time >= 0.0f && options.time <= animation.duration()))
-    throw UserError("--time " + std::to_string(options.time) + " is outside the animation [0, " +
-                    std::to_string(animation.duration()) + "]");
+  check_time_in_animation(options.time, animation);
   const std::vector<Ray> rays = take(read_ray_file(options.rays_path));
   auto strategy = make_any_strategy(options.strategy.strategy, animation, options.strategy.bih);
 

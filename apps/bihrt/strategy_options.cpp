@@ -1,5 +1,7 @@
 #include "strategy_options.hpp"
 
+#include <cstdio>
+
 #include "bihrt/bih/traversal.hpp"
 #include "bihrt/strategies.hpp"
 #include "cli.hpp"
@@ -39,6 +41,15 @@ void add_strategy_options(CLI::App& command, StrategyOptions& options, bool with
                   "Deepest BIH level; deeper nodes become leaves")
       ->check(CLI::Range(1u, kMaxTraversalDepth - 1))
       ->capture_default_str();
+}
+
+void check_time_in_animation(float time, const Animation& animation) {
+  // Written so that NaN fails too: it is neither inside nor outside by < and >.
+  if (time >= 0.0f && time <= animation.duration()) return;
+  char text[160];
+  std::snprintf(text, sizeof text, "--time %g is outside the animation, [0, %g] (%zu keyframes)",
+                double(time), double(animation.duration()), animation.keyframe_count());
+  throw UserError(text);
 }
 
 std::unique_ptr<Strategy> make_any_strategy(const std::string& name, const Animation& animation,

@@ -23,6 +23,9 @@ std::vector<std::string> all_strategy_names();
 /// Adds --leaf-size, --max-depth (and, with `with_strategy`, --strategy) to a command.
 void add_strategy_options(CLI::App& command, StrategyOptions& options, bool with_strategy = true);
 
+/// Throws a UserError unless `time` (the --time option) lies in [0, K-1]; NaN fails too.
+void check_time_in_animation(float time, const Animation& animation);
+
 /// Makes the strategy `name` over `animation`; an unknown name or a failure is a UserError.
 std::unique_ptr<Strategy> make_any_strategy(const std::string& name, const Animation& animation,
                                             const BihConfig& config);

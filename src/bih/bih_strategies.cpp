@@ -10,14 +10,19 @@ namespace bihrt {
 
 // ---- eager -------------------------------------------------------------------------------
 
+void BlendedFrame::blend(const Animation& animation, float time) {
+  positions.resize(animation.vertex_count());
+  animation.blend_positions(time, positions);
+  make_prim_refs(animation.faces(), positions, refs);
+}
+
 EagerStrategy::EagerStrategy(const Animation& animation, const BihConfig& config)
-    : animation_(animation), config_(config), positions_(animation.vertex_count()) {}
+    : animation_(animation), config_(config) {}
 
 void EagerStrategy::prepare(float time) {
-  animation_.blend_positions(time, positions_);
-  make_prim_refs(animation_.faces(), positions_, refs_);
-  build_bih(refs_, config_, tree_, scratch_);
-  gather_triangles(tree_.prim_ids, animation_.faces(), positions_, triangles_);
+  frame_.blend(animation_, time);
+  build_bih(frame_.refs, config_, tree_, scratch_);
+  gather_triangles(tree_.prim_ids, animation_.faces(), frame_.positions, triangles_);
 }
 
 Hit EagerStrategy::intersect(const Ray& ray) const {
@@ -38,12 +43,11 @@ FrameCounters EagerStrategy::frame_counters() const {
 // ---- lazy --------------------------------------------------------------------------------
 
 LazyStrategy::LazyStrategy(const Animation& animation, const BihConfig& config)
-    : animation_(animation), config_(config), positions_(animation.vertex_count()) {}
+    : animation_(animation), config_(config) {}
 
 void LazyStrategy::prepare(float time) {
-  animation_.blend_positions(time, positions_);
-  make_prim_refs(animation_.faces(), positions_, refs_);
-  tree_.reset(refs_, config_);
+  frame_.blend(animation_, time);
+  tree_.reset(frame_.refs, config_);
 }
 
 Hit LazyStrategy::intersect(const Ray& ray) const {

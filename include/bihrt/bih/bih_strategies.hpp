@@ -24,6 +24,15 @@
 
 namespace bihrt {
 
+/// What the rebuilding strategies make of a frame before any tree: the vertices blended to T
+/// and the boxes of the triangles over them.
+struct BlendedFrame {
+  std::vector<Vec3> positions;
+  std::vector<PrimRef> refs;
+
+  void blend(const Animation& animation, float time);
+};
+
 class EagerStrategy final : public Strategy {
  public:
   EagerStrategy(const Animation& animation, const BihConfig& config);
@@ -44,8 +53,7 @@ class EagerStrategy final : public Strategy {
  private:
   const Animation& animation_;
   BihConfig config_;
-  std::vector<Vec3> positions_;
-  std::vector<PrimRef> refs_;
+  BlendedFrame frame_;
   BihBuildScratch scratch_;
   BihTree tree_;
   std::vector<TriangleVertices> triangles_;  // the frame's triangles in leaf order
@@ -68,13 +76,12 @@ class LazyStrategy final : public Strategy {
 
  private:
   FrameTriangles frame_triangles() const {
-    return {tree_.prim_ids(), animation_.faces(), positions_};
+    return {tree_.prim_ids(), animation_.faces(), frame_.positions};
   }
 
   const Animation& animation_;
   BihConfig config_;
-  std::vector<Vec3> positions_;
-  std::vector<PrimRef> refs_;
+  BlendedFrame frame_;
   LazyBih tree_;
 };
 
