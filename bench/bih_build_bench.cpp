@@ -1,6 +1,13 @@
 // Build speed of the BIH, the per-frame cost of the eager strategy, in million triangles per
-// second, on each built-in animation: the full rebuild (blend + boxes + tree), the tree alone,
-// the lazy reset, and the one-time precomputed trees with either heuristic.
+// second, on each built-in animation: the full rebuild (blend + keys + sort + tree + leaf
+// triangles), the tree alone over given boxes, the lazy reset, the one-time precomputed trees
+// with either heuristic, and, when Embree is built in, embree-rebuild's prepare (blend + Morton
+// build) on the same mesh.
+//
+// Times are wall-clock (both builders use both cores). The host is noisy: compare medians of
+// interleaved repetitions from one run, e.g.
+//   bih_build_bench --benchmark_filter='prepare/.*/fairy' --benchmark_repetitions=9
+//                   --benchmark_enable_random_interleaving=true
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
@@ -10,6 +17,9 @@
 #include "bihrt/bih/bih_strategies.hpp"
 #include "bihrt/bih/bih_tree.hpp"
 #include "bihrt/builtin/builtin_animations.hpp"
+#if BIHRT_WITH_EMBREE
+#include "bihrt/embree/embree_strategies.hpp"
+#endif
 
 namespace bihrt {
 namespace {
@@ -35,19 +45,36 @@ void report_triangles(benchmark::State& state, std::size_t triangles) {
   state.counters["tris"] = double(triangles);
 }
 
-/// eager's prepare(T): blend, boxes, full tree.
-void eager_rebuild(benchmark::State& state, const std::string& name) {
+/// A strategy's prepare(T) for ever new times: what a frame costs before its first ray.
+void prepare(benchmark::State& state, const std::string& name, Strategy& strategy) {
   const Animation& anim = animation(name);
-  EagerStrategy eager(anim, {});
   float time = 0.0f;
   for (auto _ : state) {
-    eager.prepare(time);
-    benchmark::DoNotOptimize(eager.tree().node_count);
+    strategy.prepare(time);
+    benchmark::ClobberMemory();
     time = time + 0.37f > anim.duration() ? 0.0f : time + 0.37f;
   }
   report_triangles(state, anim.triangle_count());
+}
+
+void prepare_eager(benchmark::State& state, const std::string& name) {
+  EagerStrategy eager(animation(name), {});
+  prepare(state, name, eager);
   state.counters["nodes"] = double(eager.tree().node_count);
 }
+
+void prepare_lazy(benchmark::State& state, const std::string& name) {
+  LazyStrategy lazy(animation(name), {});
+  prepare(state, name, lazy);
+}
+
+#if BIHRT_WITH_EMBREE
+void prepare_embree_rebuild(benchmark::State& state, const std::string& name) {
+  auto embree = make_embree_strategy("embree-rebuild", animation(name));
+  if (!embree) return state.SkipWithError(embree.error().message.c_str());
+  prepare(state, name, **embree);
+}
+#endif
 
 /// The tree alone over fixed boxes (the refs are copied back each iteration, untimed).
 void tree_only(benchmark::State& state, const std::string& name) {
@@ -87,10 +114,21 @@ void register_all() {
     for (const auto& info : builtin_animations()) names.emplace_back(info.name);
   }
   for (const std::string& name : names) {
-    benchmark::RegisterBenchmark(("eager_rebuild/" + name).c_str(), eager_rebuild, name)
-        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("prepare/eager/" + name).c_str(), prepare_eager, name)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    benchmark::RegisterBenchmark(("prepare/lazy/" + name).c_str(), prepare_lazy, name)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+#if BIHRT_WITH_EMBREE
+    benchmark::RegisterBenchmark(("prepare/embree-rebuild/" + name).c_str(), prepare_embree_rebuild,
+                                 name)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+#endif
     benchmark::RegisterBenchmark(("tree_only/" + name).c_str(), tree_only, name)
-        ->Unit(benchmark::kMillisecond);
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
     benchmark::RegisterBenchmark(("precomputed_setup_global/" + name).c_str(), precomputed_setup,
                                  name, SplitHeuristic::kGlobal)
         ->Unit(benchmark::kMillisecond)

@@ -1,7 +1,7 @@
 #include "bihrt/animation.hpp"
 
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 #include <algorithm>
 #include <cmath>
 
@@ -40,6 +40,13 @@ Result<void> validate(std::span<const Face> faces, const std::vector<std::vector
   return {};
 }
 
+bool every_vertex_in_a_face(std::span<const Face> faces, std::size_t vertex_count) {
+  std::vector<bool> used(vertex_count, false);
+  for (const Face& f : faces)
+    for (std::uint32_t index : f) used[index] = true;
+  return std::find(used.begin(), used.end(), false) == used.end();
+}
+
 }  // namespace
 
 std::vector<Vec3> compute_vertex_normals(std::span<const Face> faces,
@@ -60,6 +67,7 @@ Result<Animation> Animation::create(std::vector<Face> faces,
   if (auto valid = validate(faces, keyframes, normals); !valid) return valid.error();
   Animation animation;
   animation.input_normals_ = !normals.empty();
+  animation.uses_every_vertex_ = every_vertex_in_a_face(faces, keyframes.front().size());
   if (normals.empty()) {
     normals.reserve(keyframes.size());
     for (const auto& positions : keyframes)
@@ -79,13 +87,18 @@ KeyframeTime Animation::locate(float time) const {
   return {pair, time - static_cast<float>(pair)};
 }
 
-void Animation::blend_positions(float time, std::span<Vec3> out) const {
+BBox Animation::blend_positions(float time, std::span<Vec3> out) const {
   const KeyframeTime at = locate(time);
   const auto a = pair_start(at.pair), b = pair_end(at.pair);
   // Blending is a per-frame cost of every rebuilding strategy: spread it over the cores.
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, out.size(), 8192), [&](const auto& r) {
-    for (std::size_t i = r.begin(); i < r.end(); ++i) out[i] = lerp(a[i], b[i], at.t);
-  });
+  return tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, out.size(), 8192), BBox{},
+      [&](const auto& r, BBox box) {
+        for (std::size_t i = r.begin(); i < r.end(); ++i)
+          box.extend(out[i] = lerp(a[i], b[i], at.t));
+        return box;
+      },
+      [](BBox x, const BBox& y) { return x.extend(y); });
 }
 
 void Animation::blend_normals(float time, std::span<Vec3> out) const {

@@ -30,6 +30,16 @@ TEST(Animation, BlendAtHalfTimesGivesMidpoints) {
   }
 }
 
+TEST(Animation, BlendReturnsTheBoxOfTheBlendedVertices) {
+  // Over 20,000 vertices, so that the blend is split into parallel pieces.
+  const Animation soup = test::make_triangle_soup(7000, 2, 0.5f, 3);
+  std::vector<Vec3> blended(soup.vertex_count());
+  const BBox box = soup.blend_positions(0.3f, blended);
+  BBox expected;
+  for (const Vec3& p : blended) expected.extend(p);
+  EXPECT_EQ(box, expected);
+}
+
 TEST(Animation, LocateClampsAndSplitsTime) {
   const Animation cube = test::make_cube(3);
   EXPECT_EQ(cube.locate(-1.0f).pair, 0u);

@@ -55,6 +55,9 @@ class Animation {
   std::span<const Vec3> keyframe_normals(std::size_t k) const { return normals_[k]; }
   /// True when the normals came with the input rather than being computed.
   bool has_input_normals() const { return input_normals_; }
+  /// True when every vertex belongs to some triangle, so that the box of the vertices is the
+  /// box of the mesh.
+  bool uses_every_vertex() const { return uses_every_vertex_; }
 
   /// The pair and local time of global time T, clamped to [0, K-1].
   KeyframeTime locate(float time) const;
@@ -64,8 +67,9 @@ class Animation {
     return keyframes_[keyframes_.size() > 1 ? pair + 1 : pair];
   }
 
-  /// Vertex positions at global time T, into `out` (vertex_count() elements).
-  void blend_positions(float time, std::span<Vec3> out) const;
+  /// Vertex positions at global time T, into `out` (vertex_count() elements). Returns their
+  /// box, which costs nothing extra in the same pass.
+  BBox blend_positions(float time, std::span<Vec3> out) const;
   /// Vertex normals at global time T, blended and renormalised, into `out`.
   void blend_normals(float time, std::span<Vec3> out) const;
 
@@ -80,6 +84,7 @@ class Animation {
   std::vector<std::vector<Vec3>> keyframes_;
   std::vector<std::vector<Vec3>> normals_;
   bool input_normals_ = false;
+  bool uses_every_vertex_ = false;
 };
 
 /// Area-weighted vertex normals of one keyframe (zero for a vertex of only degenerate faces).

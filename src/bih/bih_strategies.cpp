@@ -1,7 +1,5 @@
 #include "bihrt/bih/bih_strategies.hpp"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 #include <chrono>
 
 #include "bihrt/bih/triangle_leaf.hpp"
@@ -10,19 +8,12 @@ namespace bihrt {
 
 // ---- eager -------------------------------------------------------------------------------
 
-void BlendedFrame::blend(const Animation& animation, float time) {
-  positions.resize(animation.vertex_count());
-  animation.blend_positions(time, positions);
-  make_prim_refs(animation.faces(), positions, refs);
-}
-
 EagerStrategy::EagerStrategy(const Animation& animation, const BihConfig& config)
     : animation_(animation), config_(config) {}
 
 void EagerStrategy::prepare(float time) {
   frame_.blend(animation_, time);
-  build_bih(frame_.refs, config_, tree_, scratch_);
-  gather_triangles(tree_.prim_ids, animation_.faces(), frame_.positions, triangles_);
+  build_frame_bih(animation_.faces(), frame_, config_, tree_, scratch_, triangles_);
 }
 
 Hit EagerStrategy::intersect(const Ray& ray) const {
@@ -47,7 +38,8 @@ LazyStrategy::LazyStrategy(const Animation& animation, const BihConfig& config)
 
 void LazyStrategy::prepare(float time) {
   frame_.blend(animation_, time);
-  tree_.reset(frame_.refs, config_);
+  make_keyed_prim_refs(animation_.faces(), frame_, refs_);
+  tree_.reset(refs_, frame_.bounds, frame_.grid, config_);
 }
 
 Hit LazyStrategy::intersect(const Ray& ray) const {
@@ -127,19 +119,6 @@ std::optional<TreeStats> bih_tree_stats(const Strategy& strategy, float time) {
     return compute_tree_stats(tree, tree.bounds);
   }
   return std::nullopt;
-}
-
-// ---- leaves ------------------------------------------------------------------------------
-
-void gather_triangles(std::span<const std::uint32_t> prim_ids, std::span<const Face> faces,
-                      std::span<const Vec3> positions, std::vector<TriangleVertices>& out) {
-  out.resize(prim_ids.size());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, prim_ids.size(), 8192), [&](const auto& r) {
-    for (std::size_t i = r.begin(); i < r.end(); ++i) {
-      const Face& f = faces[prim_ids[i]];
-      out[i] = {positions[f[0]], positions[f[1]], positions[f[2]]};
-    }
-  });
 }
 
 }  // namespace bihrt

@@ -21,8 +21,10 @@ GlobalGrid::GlobalGrid(const BBox& bounds) {
     extent[axis] *= 0.5f;
     ++bits[axis];
   }
+  steps_ = steps;
   for (int a = 0; a < 3; ++a) {
     cells_[a] = 1u << bits[a];
+    last_cell_[a] = float(cells_[a] - 1);
     const float e = bounds2_.extent()[a];
     cells_per_unit_[a] = e > 0.0f ? float(cells_[a]) / e : 0.0f;
     key_bits_[a].assign(cells_[a], 0u);
@@ -37,17 +39,6 @@ GlobalGrid::GlobalGrid(const BBox& bounds) {
     for (std::uint32_t cell = 0; cell < cells_[axis]; ++cell)
       if ((cell >> cell_bit) & 1u) key_bits_[axis][cell] |= 1u << bit;
   }
-}
-
-std::uint32_t GlobalGrid::key(const PrimRef& ref) const {
-  std::uint32_t key = 0;
-  for (int a = 0; a < 3; ++a) {
-    const float cell = (ref.center2(a) - bounds2_.min[a]) * cells_per_unit_[a];
-    // Clamped: the centre of a box on the far face falls just past the last cell.
-    const auto index = std::min(cells_[a] - 1, std::uint32_t(std::max(cell, 0.0f)));
-    key |= key_bits_[a][index];
-  }
-  return key;
 }
 
 BBox bounds_of(std::span<const PrimRef> refs) {

@@ -4,7 +4,8 @@
 
 namespace bihrt {
 
-void LazyBih::reset(std::span<PrimRef> refs, const BihConfig& config) {
+void LazyBih::reset(std::span<PrimRef> refs, const BBox& bounds, const GlobalGrid& grid,
+                    const BihConfig& config) {
   refs_ = refs;
   config_ = config;
   const std::size_t capacity = std::max<std::size_t>(1, 2 * refs.size());
@@ -15,10 +16,9 @@ void LazyBih::reset(std::span<PrimRef> refs, const BihConfig& config) {
   nodes_.resize(capacity);
   tasks_.resize(capacity);
   prim_ids_.resize(refs.size());
-  bounds_ = bounds_of(refs);
-  grid_ = GlobalGrid(bounds_);
+  bounds_ = bounds;
   // Keys are computed for every triangle, like their boxes; sorting waits for the rays.
-  assign_keys(refs, grid_);
+  grid_ = grid;
   tasks_[0] = root_task(refs, bounds_);
   states_[0].store(kUnbuilt, std::memory_order_relaxed);
   node_count_.store(1, std::memory_order_relaxed);

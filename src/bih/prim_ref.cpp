@@ -12,7 +12,8 @@ namespace {
 constexpr std::size_t kGrain = 4096;
 
 BBox triangle_box(const Face& f, std::span<const Vec3> p) {
-  return BBox::of_point(p[f[0]]).extend(p[f[1]]).extend(p[f[2]]);
+  const PrimRef ref = triangle_ref(f, p, 0);
+  return {ref.lo, ref.hi};
 }
 
 PrimRef make_ref(const BBox& box, std::size_t prim) {
@@ -26,7 +27,7 @@ void make_prim_refs(std::span<const Face> faces, std::span<const Vec3> positions
   out.resize(faces.size());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, faces.size(), kGrain), [&](const auto& r) {
     for (std::size_t i = r.begin(); i < r.end(); ++i)
-      out[i] = make_ref(triangle_box(faces[i], positions), i);
+      out[i] = triangle_ref(faces[i], positions, std::uint32_t(i));
   });
 }
 

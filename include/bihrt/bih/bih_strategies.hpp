@@ -16,6 +16,7 @@
 #include "bihrt/animation.hpp"
 #include "bihrt/bih/bih_config.hpp"
 #include "bihrt/bih/bih_tree.hpp"
+#include "bihrt/bih/frame_build.hpp"
 #include "bihrt/bih/lazy_bih.hpp"
 #include "bihrt/bih/prim_ref.hpp"
 #include "bihrt/bih/tree_stats.hpp"
@@ -23,15 +24,6 @@
 #include "bihrt/strategy.hpp"
 
 namespace bihrt {
-
-/// What the rebuilding strategies make of a frame before any tree: the vertices blended to T
-/// and the boxes of the triangles over them.
-struct BlendedFrame {
-  std::vector<Vec3> positions;
-  std::vector<PrimRef> refs;
-
-  void blend(const Animation& animation, float time);
-};
 
 class EagerStrategy final : public Strategy {
  public:
@@ -49,6 +41,8 @@ class EagerStrategy final : public Strategy {
   }
 
   const BihTree& tree() const { return tree_; }
+  /// The frame's triangles in leaf-slot order, beside tree().prim_ids.
+  std::span<const TriangleVertices> leaf_triangles() const { return triangles_; }
 
  private:
   const Animation& animation_;
@@ -82,6 +76,7 @@ class LazyStrategy final : public Strategy {
   const Animation& animation_;
   BihConfig config_;
   BlendedFrame frame_;
+  std::vector<PrimRef> refs_;  // the frame's refs, which the lazy tree partitions as it goes
   LazyBih tree_;
 };
 

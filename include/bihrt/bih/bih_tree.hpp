@@ -36,16 +36,16 @@ struct BihTree {
 
 /// Memory that build_bih() reuses from one build to the next.
 struct BihBuildScratch {
-  std::vector<std::uint64_t> pairs, pairs_tmp;  ///< (key << 32 | ref index), radix sorted
-  std::vector<std::uint32_t> sorted_keys;
-  std::vector<PrimRef> sorted;
+  std::vector<std::uint64_t> items, items_tmp;  ///< (key << 32 | triangle), radix sorted
+  std::vector<PrimRef> cell_refs;               ///< refs of triangles that share a grid cell
 };
 
 /// Builds the whole tree over `refs` (which it may reorder and whose keys it sets); the top
-/// levels are built as parallel tasks. With the global heuristic the refs are sorted by their
-/// keys and every split found by binary search (global_grid.hpp), so a build costs a radix sort
-/// and a walk instead of a partition per level; SAH trees are built by partitioning. `tree`'s
-/// and `scratch`'s storage is reused, so rebuilding every frame does not allocate.
+/// levels are built as parallel tasks. With the global heuristic the refs' keys are sorted and
+/// every split found by searching them (global_grid.hpp), so a build costs a radix sort and a
+/// walk instead of a partition per level; SAH trees are built by partitioning. `tree`'s and
+/// `scratch`'s storage is reused, so rebuilding every frame does not allocate. (A frame of the
+/// eager strategy skips the refs altogether: build_frame_bih() in frame_build.hpp.)
 void build_bih(std::span<PrimRef> refs, const BihConfig& config, BihTree& tree,
                BihBuildScratch& scratch);
 

@@ -14,6 +14,7 @@
 // finest cell (keys all equal) the builders split at the middle of the triangles' centres.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <span>
@@ -35,7 +36,19 @@ class GlobalGrid {
   GlobalGrid() = default;
 
   /// The key of a triangle box's centre.
-  std::uint32_t key(const PrimRef& ref) const;
+  std::uint32_t key(const PrimRef& ref) const { return key_of_center2(ref.center2()); }
+  /// The key of a point given in doubled coordinates (PrimRef::center2). Inline and without
+  /// branches: every triangle of every frame passes through here.
+  std::uint32_t key_of_center2(const Vec3& center2) const {
+    const auto axis_bits = [&](int a, float coordinate) {
+      // Clamped in float: the centre of a box on the far face falls just past the last cell.
+      const float cell = (coordinate - bounds2_.min[a]) * cells_per_unit_[a];
+      return key_bits_[a][std::uint32_t(std::min(std::max(cell, 0.0f), last_cell_[a]))];
+    };
+    return axis_bits(0, center2.x) | axis_bits(1, center2.y) | axis_bits(2, center2.z);
+  }
+  /// Bits a key may have set: one per halving step, so keys are below 2^key_bits().
+  int key_bits() const { return steps_; }
   /// Axis halved by the step whose bit is `bit` (0 = least significant = last step).
   int axis_of_bit(int bit) const { return axis_of_bit_[bit]; }
 
@@ -43,7 +56,9 @@ class GlobalGrid {
   BBox bounds2_;  // the scene box in doubled coordinates (PrimRef::center2)
   std::array<float, 3> cells_per_unit_{};  // cells per doubled unit along each axis
   std::array<std::uint32_t, 3> cells_{};   // cells along each axis, 2^bits
+  std::array<float, 3> last_cell_{};       // cells_ - 1, as a float
   std::array<std::int8_t, 32> axis_of_bit_{};
+  int steps_ = 0;
   std::array<std::vector<std::uint32_t>, 3> key_bits_;  // cell index -> its bits in the key
 };
 

@@ -38,9 +38,11 @@ namespace bihrt {
 
 class LazyBih {
  public:
-  /// Starts a new tree over `refs` (reordered in place as nodes are built; they must outlive
-  /// the frame). Only the root's task is set up. Not thread-safe: call between frames.
-  void reset(std::span<PrimRef> refs, const BihConfig& config);
+  /// Starts a new tree over `refs`, whose box is `bounds` and whose keys are set for `grid`
+  /// (the grid of `bounds`). The refs are reordered in place as nodes are built and must
+  /// outlive the frame. Only the root's task is set up. Not thread-safe: call between frames.
+  void reset(std::span<PrimRef> refs, const BBox& bounds, const GlobalGrid& grid,
+             const BihConfig& config);
 
   /// Node `index`, built first if no ray has reached it yet. Thread-safe.
   const BihNode& node(std::uint32_t index) const {

@@ -29,6 +29,12 @@ struct PrimRef {
 // 32 bytes: two refs per cache line, and a partition swaps them as whole aligned blocks.
 static_assert(sizeof(PrimRef) == 32);
 
+/// The ref of one triangle over `positions`, its key not yet set.
+inline PrimRef triangle_ref(const Face& f, std::span<const Vec3> positions, std::uint32_t prim) {
+  const BBox box = BBox::of_point(positions[f[0]]).extend(positions[f[1]]).extend(positions[f[2]]);
+  return {box.min, prim, box.max};
+}
+
 /// Refs of the triangles `faces` over `positions`, computed in parallel into `out`.
 void make_prim_refs(std::span<const Face> faces, std::span<const Vec3> positions,
                     std::vector<PrimRef>& out);

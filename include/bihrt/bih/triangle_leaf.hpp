@@ -43,8 +43,8 @@ struct FrameTriangles {
   }
 };
 
-/// A frame's triangles copied in leaf order after the build (eager): one contiguous read per
-/// triangle instead of an id, a face and three scattered vertices.
+/// A frame's triangles copied in leaf order by the build (eager, frame_build.hpp): one
+/// contiguous read per triangle instead of an id, a face and three scattered vertices.
 struct GatheredTriangles {
   std::span<const std::uint32_t> prim_ids;
   std::span<const TriangleVertices> vertices;  ///< in slot order
@@ -67,10 +67,6 @@ struct BlendedTriangles {
             lerp(start[f[2]], end[f[2]], t)};
   }
 };
-
-/// Copies the triangles of `prim_ids` in that order, in parallel (GatheredTriangles' storage).
-void gather_triangles(std::span<const std::uint32_t> prim_ids, std::span<const Face> faces,
-                      std::span<const Vec3> positions, std::vector<TriangleVertices>& out);
 
 /// Nearest hit among the triangles of the leaves the ray reaches. Of triangles hit at exactly
 /// the same t (a shared edge, a duplicate) the lowest index wins, as in the brute-force

@@ -1,0 +1,42 @@
+// A frame of the rebuilding strategies: the mesh blended to global time T, and the trees that
+// the eager and lazy strategies build over it.
+//
+// All of this is paid every frame, so it touches each triangle as few times as it can: the
+// blend yields the mesh's box, one pass over the triangles yields their keys (global_grid.hpp),
+// and the eager build goes from the sorted keys straight to leaves holding the triangles'
+// vertices, with no array of boxes in between.
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include "bihrt/animation.hpp"
+#include "bihrt/bbox.hpp"
+#include "bihrt/bih/bih_config.hpp"
+#include "bihrt/bih/bih_tree.hpp"
+#include "bihrt/bih/global_grid.hpp"
+#include "bihrt/bih/prim_ref.hpp"
+#include "bihrt/bih/triangle_leaf.hpp"
+
+namespace bihrt {
+
+struct BlendedFrame {
+  std::vector<Vec3> positions;  ///< the vertices at T
+  BBox bounds;                  ///< the box of the triangles at T
+  GlobalGrid grid;              ///< the global heuristic's grid over `bounds`
+
+  void blend(const Animation& animation, float time);
+};
+
+/// Refs of every triangle of the frame, their keys set: the lazy tree's input.
+void make_keyed_prim_refs(std::span<const Face> faces, const BlendedFrame& frame,
+                          std::vector<PrimRef>& out);
+
+/// The eager strategy's tree of the frame: the BIH that build_bih() makes of the frame's refs,
+/// with the triangles' ids in tree.prim_ids and their vertices in leaf order in `triangles`
+/// (GatheredTriangles). The tree is the lazy tree's, node for node.
+void build_frame_bih(std::span<const Face> faces, const BlendedFrame& frame,
+                     const BihConfig& config, BihTree& tree, BihBuildScratch& scratch,
+                     std::vector<TriangleVertices>& triangles);
+
+}  // namespace bihrt

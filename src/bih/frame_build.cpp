@@ -1,0 +1,128 @@
+#include "bihrt/bih/frame_build.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
+#include "key_sort.hpp"
+#include "sorted_build.hpp"
+
+namespace bihrt {
+
+namespace {
+
+constexpr std::size_t kGrain = 8192;
+
+BBox box_of(const TriangleVertices& v) {
+  return BBox::of_point(v.a).extend(v.b).extend(v.c);
+}
+
+TriangleVertices vertices_of(const Face& f, std::span<const Vec3> positions) {
+  return {positions[f[0]], positions[f[1]], positions[f[2]]};
+}
+
+/// The box of the triangles, for meshes with vertices that belong to no triangle.
+BBox triangle_bounds(std::span<const Face> faces, std::span<const Vec3> positions) {
+  return tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, faces.size(), kGrain), BBox{},
+      [&](const auto& r, BBox box) {
+        for (std::size_t i = r.begin(); i < r.end(); ++i)
+          box.extend(box_of(vertices_of(faces[i], positions)));
+        return box;
+      },
+      [](BBox a, const BBox& b) { return a.extend(b); });
+}
+
+/// SortedBuild's source straight from the frame's mesh: a leaf slot gets the triangle's id and
+/// its three vertices, and the box comes from those vertices.
+class FrameSource {
+ public:
+  FrameSource(std::span<const Face> faces, const BlendedFrame& frame, BihTree& tree,
+              std::span<TriangleVertices> triangles)
+      : faces_(faces), frame_(frame), tree_(tree), triangles_(triangles) {}
+
+  PrimRef ref(std::uint32_t index) const {
+    PrimRef ref = triangle_ref(faces_[index], frame_.positions, index);
+    ref.key = frame_.grid.key(ref);
+    return ref;
+  }
+  void prefetch(std::uint32_t index) const {
+    const Face& f = faces_[index];
+    __builtin_prefetch(&f);
+  }
+  BBox fill_slot(std::uint32_t slot, std::uint32_t index) {
+    tree_.prim_ids[slot] = index;
+    triangles_[slot] = vertices_of(faces_[index], frame_.positions);
+    return box_of(triangles_[slot]);
+  }
+  void fill_slots_by_id(std::uint32_t begin, std::uint32_t end) {
+    for (std::uint32_t slot = begin; slot < end; ++slot)
+      triangles_[slot] = vertices_of(faces_[tree_.prim_ids[slot]], frame_.positions);
+  }
+
+ private:
+  std::span<const Face> faces_;
+  const BlendedFrame& frame_;
+  BihTree& tree_;
+  std::span<TriangleVertices> triangles_;
+};
+
+/// Any other heuristic: refs, the general build, then the triangles in leaf order.
+void build_from_refs(std::span<const Face> faces, const BlendedFrame& frame,
+                     const BihConfig& config, BihTree& tree, BihBuildScratch& scratch,
+                     std::vector<TriangleVertices>& triangles) {
+  std::vector<PrimRef> refs;
+  make_prim_refs(faces, frame.positions, refs);
+  build_bih(refs, config, tree, scratch);
+  triangles.resize(tree.prim_ids.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, triangles.size(), kGrain),
+                    [&](const auto& r) {
+                      for (std::size_t i = r.begin(); i < r.end(); ++i)
+                        triangles[i] = vertices_of(faces[tree.prim_ids[i]], frame.positions);
+                    });
+}
+
+}  // namespace
+
+void BlendedFrame::blend(const Animation& animation, float time) {
+  positions.resize(animation.vertex_count());
+  bounds = animation.blend_positions(time, positions);
+  if (!animation.uses_every_vertex()) bounds = triangle_bounds(animation.faces(), positions);
+  grid = GlobalGrid(bounds);
+}
+
+void make_keyed_prim_refs(std::span<const Face> faces, const BlendedFrame& frame,
+                          std::vector<PrimRef>& out) {
+  out.resize(faces.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, faces.size(), kGrain), [&](const auto& r) {
+    for (std::size_t i = r.begin(); i < r.end(); ++i) {
+      out[i] = triangle_ref(faces[i], frame.positions, std::uint32_t(i));
+      out[i].key = frame.grid.key(out[i]);
+    }
+  });
+}
+
+void build_frame_bih(std::span<const Face> faces, const BlendedFrame& frame,
+                     const BihConfig& config, BihTree& tree, BihBuildScratch& scratch,
+                     std::vector<TriangleVertices>& triangles) {
+  if (config.heuristic != SplitHeuristic::kGlobal)
+    return build_from_refs(faces, frame, config, tree, scratch, triangles);
+  detail::start_tree(faces.size(), frame.bounds, config, tree);
+  triangles.resize(faces.size());
+  if (faces.empty()) return;
+  // The only pass over the triangles before the leaves: one key each.
+  scratch.items.resize(faces.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, faces.size(), kGrain), [&](const auto& r) {
+    for (std::size_t i = r.begin(); i < r.end(); ++i) {
+      const auto index = std::uint32_t(i);
+      scratch.items[i] = detail::keyed_index(
+          frame.grid.key(triangle_ref(faces[i], frame.positions, index)), index);
+    }
+  });
+  detail::sort_by_key(scratch.items, scratch.items_tmp, frame.grid.key_bits());
+  scratch.cell_refs.resize(faces.size());
+  FrameSource source(faces, frame, tree, triangles);
+  detail::SortedBuild(scratch.items, source, scratch.cell_refs, config, frame.grid, tree).run();
+}
+
+}  // namespace bihrt

@@ -1,0 +1,152 @@
+// The trees themselves, compared across constructions that share no code path: the eager
+// frame build (keys, one radix sort, a walk that fills the leaves), the general build over
+// PrimRefs, and the lazy tree (in-place partitions by key bit, never sorting). The global
+// heuristic defines one tree per frame, so all three must agree node for node: same split
+// axes and clip planes, same triangles in every leaf. A wrong sort, split search or clip plane
+// in any one of them shows up here as a structural difference, before any ray is traced.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <bit>
+#include <string>
+#include <vector>
+
+#include "bihrt/bih/bih_strategies.hpp"
+#include "bihrt/bih/frame_build.hpp"
+#include "bihrt/builtin/builtin_animations.hpp"
+#include "test_scenes.hpp"
+
+namespace bihrt {
+namespace {
+
+/// Appends a description of the subtree at `index` that does not depend on where its nodes
+/// sit in memory or in which order a leaf lists its triangles.
+template <class Tree>
+void describe(const Tree& tree, std::span<const std::uint32_t> prim_ids, std::uint32_t index,
+              std::string& out) {
+  const BihNode& node = tree.node(index);
+  if (node.is_leaf()) {
+    std::vector<std::uint32_t> prims(prim_ids.begin() + node.first_prim(),
+                                     prim_ids.begin() + node.first_prim() + node.prim_count());
+    std::sort(prims.begin(), prims.end());
+    out += "[";
+    for (std::uint32_t p : prims) out.append(std::to_string(p)).append(" ");
+    out += "]";
+    return;
+  }
+  // Appended piece by piece: GCC 12 warns (-Wrestrict, wrongly) on chains of string +.
+  for (const std::string& part : {std::string("("), std::to_string(node.axis()),
+                                  std::to_string(std::bit_cast<std::uint32_t>(node.clip_left())),
+                                  std::to_string(std::bit_cast<std::uint32_t>(node.clip_right()))})
+    out.append(part).append(" ");
+  describe(tree, prim_ids, node.left_child(), out);
+  describe(tree, prim_ids, node.right_child(), out);
+  out += ")";
+}
+
+std::string describe(const BihTree& tree) {
+  std::string out;
+  describe(tree, tree.prim_ids, 0, out);
+  return out;
+}
+
+std::string describe(const LazyBih& tree) {
+  tree.build_all();
+  std::string out;
+  describe(tree, tree.prim_ids(), 0, out);
+  return out;
+}
+
+/// Builds the frame at `time` in all three ways and expects one tree; also checks that the
+/// eager leaves hold the vertices of the triangles they name.
+void expect_one_tree(const Animation& animation, float time, const BihConfig& config = {}) {
+  SCOPED_TRACE("time " + std::to_string(time));
+  EagerStrategy eager(animation, config);
+  eager.prepare(time);
+  LazyStrategy lazy(animation, config);
+  lazy.prepare(time);
+
+  std::vector<Vec3> positions(animation.vertex_count());
+  animation.blend_positions(time, positions);
+  std::vector<PrimRef> refs;
+  make_prim_refs(animation.faces(), positions, refs);
+  BihTree general;
+  build_bih(refs, config, general);
+
+  const std::string eager_tree = describe(eager.tree());
+  EXPECT_EQ(eager_tree, describe(general));
+  EXPECT_EQ(eager_tree, describe(lazy.tree()));
+  EXPECT_EQ(eager.tree().bounds, general.bounds);
+  EXPECT_EQ(eager.tree().node_count, general.node_count);
+
+  // Every triangle sits in exactly one leaf slot, with its own vertices beside it.
+  const BihTree& tree = eager.tree();
+  std::vector<int> seen(animation.triangle_count(), 0);
+  for (std::uint32_t slot = 0; slot < tree.prim_ids.size(); ++slot) {
+    const std::uint32_t prim = tree.prim_ids[slot];
+    ASSERT_LT(prim, animation.triangle_count());
+    ++seen[prim];
+    const Face& f = animation.faces()[prim];
+    const LeafTriangle leaf = GatheredTriangles{tree.prim_ids, eager.leaf_triangles()}(slot);
+    EXPECT_EQ(leaf.a, positions[f[0]]);
+    EXPECT_EQ(leaf.b, positions[f[1]]);
+    EXPECT_EQ(leaf.c, positions[f[2]]);
+  }
+  EXPECT_EQ(std::count(seen.begin(), seen.end(), 1), std::ptrdiff_t(seen.size()));
+}
+
+TEST(BihTree, EagerGeneralAndLazyBuildsMakeOneTreeOnASoup) {
+  const Animation soup = test::make_triangle_soup(5000, 3, 0.3f, 21);
+  for (float time : {0.0f, 0.6f, 2.0f}) expect_one_tree(soup, time);
+}
+
+TEST(BihTree, EagerGeneralAndLazyBuildsMakeOneTreeWithDuplicates) {
+  // Many triangles in one finest grid cell: the builds leave the sorted keys and partition.
+  const Animation sphere = test::make_sphere(30, 40);
+  std::vector<Face> faces(sphere.faces().begin(), sphere.faces().end());
+  for (int copy = 0; copy < 12; ++copy) faces.push_back(sphere.faces()[7]);
+  const auto animation = Animation::create(
+      faces, {std::vector<Vec3>(sphere.keyframe(0).begin(), sphere.keyframe(0).end())});
+  ASSERT_TRUE(animation);
+  expect_one_tree(*animation, 0.0f);
+  BihConfig one_per_leaf;
+  one_per_leaf.max_leaf_size = 1;
+  expect_one_tree(*animation, 0.0f, one_per_leaf);
+}
+
+TEST(BihTree, EagerGeneralAndLazyBuildsMakeOneTreeOnTheDoll) {
+  const auto doll = make_builtin_animation("doll");
+  ASSERT_TRUE(doll);
+  for (float time : {0.0f, 7.25f, 28.0f}) expect_one_tree(*doll, time);
+  BihConfig small_parallel_tasks;  // many parallel tasks, each claiming its own node blocks
+  small_parallel_tasks.parallel_threshold = 64;
+  expect_one_tree(*doll, 13.5f, small_parallel_tasks);
+}
+
+TEST(BihTree, VerticesOutsideEveryTriangleDoNotWidenTheTree) {
+  // A vertex no triangle uses, far away: the tree's box must still be the triangles' box.
+  const Animation soup = test::make_triangle_soup(800, 2, 0.1f, 4);
+  std::vector<std::vector<Vec3>> keyframes;
+  for (std::size_t k = 0; k < soup.keyframe_count(); ++k) {
+    keyframes.emplace_back(soup.keyframe(k).begin(), soup.keyframe(k).end());
+    keyframes.back().push_back({1000.0f, -500.0f, 42.0f});
+  }
+  const auto stray = Animation::create(std::vector<Face>(soup.faces().begin(), soup.faces().end()),
+                                       std::move(keyframes));
+  ASSERT_TRUE(stray);
+  EXPECT_TRUE(soup.uses_every_vertex());
+  EXPECT_FALSE(stray->uses_every_vertex());
+
+  EagerStrategy eager(*stray, {});
+  eager.prepare(0.5f);
+  std::vector<Vec3> positions(stray->vertex_count());
+  stray->blend_positions(0.5f, positions);
+  BBox triangles;
+  for (const Face& f : stray->faces())
+    for (std::uint32_t v : f) triangles.extend(positions[v]);
+  EXPECT_EQ(eager.tree().bounds, triangles);
+  expect_one_tree(*stray, 0.5f);
+}
+
+}  // namespace
+}  // namespace bihrt
