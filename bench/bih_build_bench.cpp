@@ -17,6 +17,7 @@
 #include "bihrt/bih/bih_strategies.hpp"
 #include "bihrt/bih/bih_tree.hpp"
 #include "bihrt/builtin/builtin_animations.hpp"
+#include "bihrt/strategies.hpp"
 #if BIHRT_WITH_EMBREE
 #include "bihrt/embree/embree_strategies.hpp"
 #endif
@@ -39,42 +40,46 @@ const Animation& animation(const std::string& name) {
   return it->second;
 }
 
+/// Strategies whose per-frame prepare is measured.
+constexpr std::string_view kPreparedStrategies[] = {"eager", "lazy", "refit",
+#if BIHRT_WITH_EMBREE
+                                                    "embree-rebuild"
+#endif
+};
+
 void report_triangles(benchmark::State& state, std::size_t triangles) {
   state.counters["Mtris/s"] =
       benchmark::Counter(double(triangles) * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["tris"] = double(triangles);
 }
 
-/// A strategy's prepare(T) for ever new times: what a frame costs before its first ray.
+/// A strategy's prepare(T) over the animation played as `bihrt bench` plays it, four frames
+/// per keyframe interval, looping: what a frame costs before its first ray.
 void prepare(benchmark::State& state, const std::string& name, Strategy& strategy) {
+  constexpr float kFrameStep = 0.25f;
   const Animation& anim = animation(name);
   float time = 0.0f;
   for (auto _ : state) {
     strategy.prepare(time);
     benchmark::ClobberMemory();
-    time = time + 0.37f > anim.duration() ? 0.0f : time + 0.37f;
+    time = time + kFrameStep > anim.duration() ? 0.0f : time + kFrameStep;
   }
   report_triangles(state, anim.triangle_count());
 }
 
-void prepare_eager(benchmark::State& state, const std::string& name) {
-  EagerStrategy eager(animation(name), {});
-  prepare(state, name, eager);
-  state.counters["nodes"] = double(eager.tree().node_count);
-}
-
-void prepare_lazy(benchmark::State& state, const std::string& name) {
-  LazyStrategy lazy(animation(name), {});
-  prepare(state, name, lazy);
-}
-
+/// The prepare of a strategy by name: eager, lazy, refit, or embree-rebuild when built in.
+void prepare_named(benchmark::State& state, const std::string& name, std::string_view strategy) {
 #if BIHRT_WITH_EMBREE
-void prepare_embree_rebuild(benchmark::State& state, const std::string& name) {
-  auto embree = make_embree_strategy("embree-rebuild", animation(name));
-  if (!embree) return state.SkipWithError(embree.error().message.c_str());
-  prepare(state, name, **embree);
-}
+  auto made = strategy.starts_with("embree-") ? make_embree_strategy(strategy, animation(name))
+                                              : make_strategy(strategy, animation(name));
+#else
+  auto made = make_strategy(strategy, animation(name));
 #endif
+  if (!made) return state.SkipWithError(made.error().message.c_str());
+  prepare(state, name, **made);
+  if (const auto* refit = dynamic_cast<const RefitStrategy*>(made->get()))
+    state.counters["rebuilds"] = double(refit->rebuilds());
+}
 
 /// The tree alone over fixed boxes (the refs are copied back each iteration, untimed).
 void tree_only(benchmark::State& state, const std::string& name) {
@@ -114,18 +119,11 @@ void register_all() {
     for (const auto& info : builtin_animations()) names.emplace_back(info.name);
   }
   for (const std::string& name : names) {
-    benchmark::RegisterBenchmark(("prepare/eager/" + name).c_str(), prepare_eager, name)
-        ->Unit(benchmark::kMillisecond)
-        ->UseRealTime();
-    benchmark::RegisterBenchmark(("prepare/lazy/" + name).c_str(), prepare_lazy, name)
-        ->Unit(benchmark::kMillisecond)
-        ->UseRealTime();
-#if BIHRT_WITH_EMBREE
-    benchmark::RegisterBenchmark(("prepare/embree-rebuild/" + name).c_str(), prepare_embree_rebuild,
-                                 name)
-        ->Unit(benchmark::kMillisecond)
-        ->UseRealTime();
-#endif
+    for (std::string_view strategy : kPreparedStrategies)
+      benchmark::RegisterBenchmark(("prepare/" + std::string(strategy) + "/" + name).c_str(),
+                                   prepare_named, name, strategy)
+          ->Unit(benchmark::kMillisecond)
+          ->UseRealTime();
     benchmark::RegisterBenchmark(("tree_only/" + name).c_str(), tree_only, name)
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();

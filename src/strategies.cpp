@@ -8,8 +8,8 @@
 namespace bihrt {
 
 namespace {
-constexpr std::string_view kNames[] = {"eager", "lazy", "precomputed", "precomputed-sah",
-                                       "brute-force"};
+constexpr std::string_view kNames[] = {"eager",           "lazy",       "refit", "precomputed",
+                                       "precomputed-sah", "brute-force"};
 }  // namespace
 
 std::span<const std::string_view> strategy_names() {
@@ -27,6 +27,8 @@ Result<std::unique_ptr<Strategy>> make_strategy(std::string_view name, const Ani
   std::unique_ptr<Strategy> strategy;
   if (name == "eager") {
     strategy = std::make_unique<EagerStrategy>(animation, config);
+  } else if (name == "refit") {
+    strategy = std::make_unique<RefitStrategy>(animation, config);
   } else if (name == "lazy") {
     strategy = std::make_unique<LazyStrategy>(animation, config);
   } else if (name == "precomputed") {

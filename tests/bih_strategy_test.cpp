@@ -14,7 +14,7 @@
 namespace bihrt {
 namespace {
 
-const std::string_view kTreeStrategies[] = {"eager", "lazy", "precomputed", "precomputed-sah"};
+using test::kTreeStrategies;
 
 std::unique_ptr<Strategy> make(std::string_view name, const Animation& animation,
                                const BihConfig& config = {}) {

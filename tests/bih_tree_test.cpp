@@ -148,5 +148,59 @@ TEST(BihTree, VerticesOutsideEveryTriangleDoNotWidenTheTree) {
   expect_one_tree(*stray, 0.5f);
 }
 
+/// For every inner node, the box of each child's triangles, checked against its clip plane:
+/// the invariant that makes a BIH correct, tested directly on a refitted tree.
+BBox expect_planes_bound_children(const BihTree& tree, std::span<const TriangleVertices> leaves,
+                                  std::uint32_t index) {
+  const BihNode& node = tree.node(index);
+  BBox box;
+  if (node.is_leaf()) {
+    for (std::uint32_t s = node.first_prim(); s < node.first_prim() + node.prim_count(); ++s)
+      box.extend(leaves[s].a).extend(leaves[s].b).extend(leaves[s].c);
+    return box;
+  }
+  const BBox left = expect_planes_bound_children(tree, leaves, node.left_child());
+  const BBox right = expect_planes_bound_children(tree, leaves, node.right_child());
+  EXPECT_EQ(node.clip_left(), left.max[node.axis()]) << "node " << index;
+  EXPECT_EQ(node.clip_right(), right.min[node.axis()]) << "node " << index;
+  return box.extend(left).extend(right);
+}
+
+TEST(BihTree, RefitKeepsTheTreeAndMovesItsPlanes) {
+  const auto doll = make_builtin_animation("doll");
+  ASSERT_TRUE(doll);
+  RefitStrategy refit(*doll, {});
+  refit.prepare(3.0f);
+  const std::uint32_t nodes = refit.tree().node_count;
+  refit.prepare(3.25f);  // a small step: refitted, not rebuilt
+  ASSERT_EQ(refit.rebuilds(), 1u);
+  EXPECT_EQ(refit.tree().node_count, nodes);
+  EXPECT_EQ(refit.frame_counters().nodes_built, 0u);
+  std::vector<Vec3> positions(doll->vertex_count());
+  const BBox bounds = doll->blend_positions(3.25f, positions);
+  EXPECT_EQ(refit.tree().bounds, bounds);
+  EXPECT_EQ(expect_planes_bound_children(refit.tree(), refit.leaf_triangles(), 0), bounds);
+  for (std::uint32_t slot = 0; slot < refit.tree().prim_ids.size(); ++slot) {
+    const Face& f = doll->faces()[refit.tree().prim_ids[slot]];
+    ASSERT_EQ(refit.leaf_triangles()[slot].b, positions[f[1]]) << "slot " << slot;
+  }
+}
+
+TEST(BihTree, RefitRebuildsOnlyWhenTheTreeHasLoosened) {
+  // A still mesh never loosens its tree: one build, however many frames.
+  const Animation still = test::make_sphere(20, 30);
+  RefitStrategy calm(still, {});
+  for (int frame = 0; frame < 8; ++frame) calm.prepare(0.0f);
+  EXPECT_EQ(calm.rebuilds(), 1u);
+  // Triangles that jump across the whole box between keyframes scatter every leaf's
+  // triangles: the refitted tree is far looser than a new one, so it is rebuilt.
+  const Animation chaos = test::make_triangle_soup(2000, 2, 2.0f, 9);
+  RefitStrategy wild(chaos, {});
+  wild.prepare(0.0f);
+  wild.prepare(1.0f);
+  EXPECT_EQ(wild.rebuilds(), 2u);
+  EXPECT_EQ(wild.frame_counters().nodes_built, wild.tree().node_count);
+}
+
 }  // namespace
 }  // namespace bihrt

@@ -281,7 +281,8 @@ nlohmann::json stats_json(const TempDir& dir, const std::string& animation,
 TEST(CliStats, JsonDescribesATreeOfEveryBihStrategy) {
   const TempDir dir;
   std::map<std::string, nlohmann::json> stats;
-  for (const std::string name : {"eager", "lazy", "precomputed", "precomputed-sah"}) {
+  for (const std::string& name : std::vector<std::string>(std::begin(test::kTreeStrategies),
+                                                          std::end(test::kTreeStrategies))) {
     SCOPED_TRACE(name);
     const nlohmann::json s = stats_json(dir, "builtin:doll", name, "2.5");
     ASSERT_TRUE(s.is_object());

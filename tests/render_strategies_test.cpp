@@ -18,6 +18,7 @@
 #include "bihrt/render/renderer.hpp"
 #include "bihrt/strategies.hpp"
 #include "bihrt/watertight.hpp"
+#include "strategy_checks.hpp"
 
 namespace bihrt {
 namespace {
@@ -242,7 +243,8 @@ TEST(RenderStrategies, EveryBihStrategyNamesTheBruteForceTrianglesExceptTies) {
     Renderer renderer = must_create(doll, time, options_of(side, false));
     const Frame want = render_frame(renderer, brute, time, time);
     EXPECT_GT(want.stats.primary_hits, std::uint64_t(side * side / 8));
-    for (const std::string name : {"eager", "lazy", "precomputed", "precomputed-sah"}) {
+    for (const std::string& name : std::vector<std::string>(std::begin(test::kTreeStrategies),
+                                                            std::end(test::kTreeStrategies))) {
       SCOPED_TRACE(name + " at T = " + std::to_string(time));
       const Frame got = render_frame(renderer, shared_strategy(name, "doll"), time, time);
       const PrimDifferences d =

@@ -86,7 +86,7 @@ void expect_tree_strategies_match_reference(const Animation& animation,
                                             std::size_t rays_per_time, float min_hit_fraction,
                                             const BihConfig& config) {
   std::vector<std::unique_ptr<Strategy>> strategies;
-  for (std::string_view name : {"eager", "lazy", "precomputed", "precomputed-sah"}) {
+  for (std::string_view name : kTreeStrategies) {
     auto made = make_strategy(name, animation, config);
     ASSERT_TRUE(made) << made.error().message;
     strategies.push_back(std::move(made).value());

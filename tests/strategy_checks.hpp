@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "bihrt/animation.hpp"
@@ -39,7 +40,11 @@ std::vector<Hit> reference_hits(const Animation& animation, float time,
 Agreement compare_hits(const Animation& animation, float time, const Strategy& strategy,
                        const std::vector<Ray>& rays, const std::vector<Hit>& expected);
 
-/// The BIH strategies (eager, lazy, precomputed, precomputed-sah), each prepared at every time,
+/// Every strategy that traces a BIH, by make_strategy() name.
+inline constexpr std::string_view kTreeStrategies[] = {"eager", "lazy", "refit", "precomputed",
+                                                       "precomputed-sah"};
+
+/// The BIH strategies (kTreeStrategies), each prepared at every time in turn,
 /// give the reference's hits on `rays_per_time` test rays: no mismatch, no tie resolved
 /// differently, and at least `min_hit_fraction` of the rays hitting (a meaningful test).
 void expect_tree_strategies_match_reference(const Animation& animation,

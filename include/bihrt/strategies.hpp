@@ -12,9 +12,10 @@
 
 namespace bihrt {
 
-/// The names make_strategy() knows, in the order tables list them: eager, lazy, precomputed
-/// (global heuristic, as in the post), precomputed-sah (binned SAH trees: built once, so worth
-/// the better build), brute-force (the reference).
+/// The names make_strategy() knows, in the order tables list them: eager, lazy, refit (eager's
+/// tree refitted per frame, rebuilt when loose), precomputed (global heuristic, as in the
+/// post), precomputed-sah (binned SAH trees: built once, so worth the better build),
+/// brute-force (the reference).
 std::span<const std::string_view> strategy_names();
 
 /// A strategy over `animation`, which must outlive it. Not yet prepared for any time: call

@@ -31,6 +31,32 @@ FrameCounters EagerStrategy::frame_counters() const {
           animation_.triangle_count()};
 }
 
+// ---- refit -------------------------------------------------------------------------------
+
+void RefitStrategy::prepare(float time) {
+  frame_.blend(animation_, time);
+  rebuilt_this_frame_ = rebuilds_ == 0;
+  if (rebuilt_this_frame_) return rebuild();
+  const double cost = refit_frame_bih(animation_.faces(), frame_, tree_, triangles_);
+  if (cost > kRebuildGrowth * built_cost_) {
+    rebuilt_this_frame_ = true;
+    rebuild();
+  }
+}
+
+void RefitStrategy::rebuild() {
+  build_frame_bih(animation_.faces(), frame_, config_, tree_, scratch_, triangles_);
+  // The same measure as a refit's, so that the two compare; the planes come out unchanged.
+  built_cost_ = refit_frame_bih(animation_.faces(), frame_, tree_, triangles_, false);
+  ++rebuilds_;
+}
+
+FrameCounters RefitStrategy::frame_counters() const {
+  FrameCounters counters = EagerStrategy::frame_counters();
+  if (!rebuilt_this_frame_) counters.nodes_built = counters.prims_in_leaves = 0;
+  return counters;
+}
+
 // ---- lazy --------------------------------------------------------------------------------
 
 LazyStrategy::LazyStrategy(const Animation& animation, const BihConfig& config)

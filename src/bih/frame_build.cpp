@@ -2,6 +2,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 #include <tbb/parallel_reduce.h>
 
 #include "key_sort.hpp"
@@ -82,6 +83,59 @@ void build_from_refs(std::span<const Face> faces, const BlendedFrame& frame,
                     });
 }
 
+/// The bottom-up pass of refit_frame_bih().
+class Refit {
+ public:
+  Refit(std::span<const Face> faces, const BlendedFrame& frame, BihTree& tree,
+        std::span<TriangleVertices> triangles, bool regather)
+      : faces_(faces), frame_(frame), tree_(tree), triangles_(triangles), regather_(regather) {}
+
+  struct Subtree {
+    BBox box;
+    double looseness = 0.0;  ///< the sum refit_frame_bih() returns, before dividing by the root
+  };
+
+  /// Refits node `index` and everything below it into `out` (an out-parameter for the reason
+  /// given at SortedBuild::build).
+  void visit(std::uint32_t index, std::uint32_t depth, Subtree& out) {
+    const BihNode node = tree_.nodes[index];
+    if (node.is_leaf()) return leaf(node, out);
+    Subtree right;
+    if (depth < kParallelDepth) {
+      tbb::parallel_invoke([&] { visit(node.left_child(), depth + 1, out); },
+                           [&] { visit(node.right_child(), depth + 1, right); });
+    } else {
+      visit(node.left_child(), depth + 1, out);
+      visit(node.right_child(), depth + 1, right);
+    }
+    const int axis = node.axis();
+    tree_.nodes[index] =
+        BihNode::inner(axis, node.left_child(), out.box.max[axis], right.box.min[axis]);
+    out.box.extend(right.box);
+    out.looseness += right.looseness + out.box.half_area();
+  }
+
+ private:
+  /// The top levels, 2^kParallelDepth subtrees, are refitted as parallel tasks.
+  static constexpr std::uint32_t kParallelDepth = 5;
+
+  void leaf(const BihNode& node, Subtree& out) {
+    BBox box;
+    for (std::uint32_t slot = node.first_prim(); slot < node.first_prim() + node.prim_count();
+         ++slot) {
+      if (regather_) triangles_[slot] = vertices_of(faces_[tree_.prim_ids[slot]], frame_.positions);
+      box.extend(box_of(triangles_[slot]));
+    }
+    out = {box, double(node.prim_count()) * box.half_area()};
+  }
+
+  std::span<const Face> faces_;
+  const BlendedFrame& frame_;
+  BihTree& tree_;
+  std::span<TriangleVertices> triangles_;
+  bool regather_;
+};
+
 }  // namespace
 
 void BlendedFrame::blend(const Animation& animation, float time) {
@@ -123,6 +177,16 @@ void build_frame_bih(std::span<const Face> faces, const BlendedFrame& frame,
   scratch.cell_refs.resize(faces.size());
   FrameSource source(faces, frame, tree, triangles);
   detail::SortedBuild(scratch.items, source, scratch.cell_refs, config, frame.grid, tree).run();
+}
+
+double refit_frame_bih(std::span<const Face> faces, const BlendedFrame& frame, BihTree& tree,
+                       std::span<TriangleVertices> triangles, bool regather) {
+  tree.bounds = frame.bounds;
+  if (tree.prim_ids.empty()) return 0.0;
+  Refit::Subtree root;
+  Refit(faces, frame, tree, triangles, regather).visit(0, 0, root);
+  const double root_area = root.box.half_area();
+  return root_area > 0.0 ? root.looseness / root_area : 0.0;
 }
 
 }  // namespace bihrt

@@ -25,7 +25,7 @@
 
 namespace bihrt {
 
-class EagerStrategy final : public Strategy {
+class EagerStrategy : public Strategy {
  public:
   EagerStrategy(const Animation& animation, const BihConfig& config);
 
@@ -44,13 +44,39 @@ class EagerStrategy final : public Strategy {
   /// The frame's triangles in leaf-slot order, beside tree().prim_ids.
   std::span<const TriangleVertices> leaf_triangles() const { return triangles_; }
 
- private:
+ protected:
   const Animation& animation_;
   BihConfig config_;
   BlendedFrame frame_;
   BihBuildScratch scratch_;
   BihTree tree_;
   std::vector<TriangleVertices> triangles_;  // the frame's triangles in leaf order
+};
+
+/// Eager's tree, refitted to each new frame instead of rebuilt (refit_frame_bih()), and rebuilt
+/// only once refitting has loosened it too far: when its surface area cost has grown past
+/// kRebuildGrowth times the cost it had when built. Traces like eager, same hits; a frame
+/// costs a blend and one pass over the nodes until the shape has moved far from the built one.
+class RefitStrategy final : public EagerStrategy {
+ public:
+  /// Rebuild once the refitted tree's cost exceeds the freshly built tree's by this factor.
+  static constexpr double kRebuildGrowth = 1.5;
+
+  using EagerStrategy::EagerStrategy;
+
+  std::string_view name() const override { return "refit"; }
+  void prepare(float time) override;
+  FrameCounters frame_counters() const override;
+
+  /// Full builds so far, the first one included.
+  std::size_t rebuilds() const { return rebuilds_; }
+
+ private:
+  void rebuild();
+
+  double built_cost_ = 0.0;  // the tree's cost right after its last build
+  std::size_t rebuilds_ = 0;
+  bool rebuilt_this_frame_ = false;
 };
 
 class LazyStrategy final : public Strategy {

@@ -39,4 +39,16 @@ void build_frame_bih(std::span<const Face> faces, const BlendedFrame& frame,
                      const BihConfig& config, BihTree& tree, BihBuildScratch& scratch,
                      std::vector<TriangleVertices>& triangles);
 
+/// Refits a tree from build_frame_bih() to a new frame of the same animation: the same nodes
+/// and leaves, with every clip plane and leaf triangle recomputed from the frame's positions,
+/// which makes it a valid BIH of the new shape however far the triangles moved. Much cheaper
+/// than a build (one pass over the nodes, no sort), but the tree loosens as the shape departs
+/// from the one it was built for. Returns the refitted tree's looseness: the sum over nodes of
+/// the half area of their boxes, each leaf's weighted by its triangle count, over the root's
+/// (the surface area heuristic of the boxes, which a caller compares across frames to decide
+/// when to rebuild). With `regather` false the leaf triangles are taken as they are (they
+/// already hold the frame's vertices), and only the planes and the looseness are computed.
+double refit_frame_bih(std::span<const Face> faces, const BlendedFrame& frame, BihTree& tree,
+                       std::span<TriangleVertices> triangles, bool regather = true);
+
 }  // namespace bihrt
