@@ -19,12 +19,15 @@ build: configure
 demo: build
 	$(BUILD)/bin/bihrt bench --quick
 
-# The lazy tree's concurrency test also runs under ThreadSanitizer, in a build of its own.
+# The tests of many threads at once (the lazy tree, auto's cost tally) also run under
+# ThreadSanitizer, in a build of their own.
 tsan: setup
 	@cmake -S . -B $(TSAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBIHRT_SANITIZE=thread \
 	  -DBIHRT_BUILD_APPS=OFF -DBIHRT_BUILD_BENCH=OFF -DBIHRT_WITH_EMBREE=OFF > /dev/null
-	@cmake --build $(TSAN_BUILD) -j $(JOBS) --target lazy_threads_test
-	TSAN_OPTIONS=halt_on_error=1 $(TSAN_BUILD)/bin/lazy_threads_test
+	@cmake --build $(TSAN_BUILD) -j $(JOBS) --target lazy_threads_test auto_strategy_test
+	TSAN_OPTIONS="halt_on_error=1 suppressions=tests/tsan.supp" $(TSAN_BUILD)/bin/lazy_threads_test
+	TSAN_OPTIONS="halt_on_error=1 suppressions=tests/tsan.supp" $(TSAN_BUILD)/bin/auto_strategy_test \
+	  --gtest_filter=AutoStrategy.CountsEveryRayWhenManyThreadsTraceAtOnce
 
 test: build tsan
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)

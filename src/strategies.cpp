@@ -2,14 +2,15 @@
 
 #include <string>
 
+#include "bihrt/auto_strategy.hpp"
 #include "bihrt/bih/bih_strategies.hpp"
 #include "bihrt/brute_force.hpp"
 
 namespace bihrt {
 
 namespace {
-constexpr std::string_view kNames[] = {"eager",           "lazy",       "refit", "precomputed",
-                                       "precomputed-sah", "brute-force"};
+constexpr std::string_view kNames[] = {"eager",           "lazy", "refit",      "precomputed",
+                                       "precomputed-sah", "auto", "brute-force"};
 }  // namespace
 
 std::span<const std::string_view> strategy_names() {
@@ -37,6 +38,8 @@ Result<std::unique_ptr<Strategy>> make_strategy(std::string_view name, const Ani
     BihConfig sah = config;
     sah.heuristic = SplitHeuristic::kSah;
     strategy = std::make_unique<PrecomputedStrategy>(animation, sah);
+  } else if (name == "auto") {
+    strategy = std::make_unique<AutoStrategy>(animation, config);
   } else if (name == "brute-force") {
     strategy = std::make_unique<BruteForceStrategy>(animation);
   } else {

@@ -41,8 +41,8 @@ Agreement compare_hits(const Animation& animation, float time, const Strategy& s
                        const std::vector<Ray>& rays, const std::vector<Hit>& expected);
 
 /// Every strategy that traces a BIH, by make_strategy() name.
-inline constexpr std::string_view kTreeStrategies[] = {"eager", "lazy", "refit", "precomputed",
-                                                       "precomputed-sah"};
+inline constexpr std::string_view kTreeStrategies[] = {
+    "eager", "lazy", "refit", "precomputed", "precomputed-sah", "auto"};
 
 /// The BIH strategies (kTreeStrategies), each prepared at every time in turn,
 /// give the reference's hits on `rays_per_time` test rays: no mismatch, no tie resolved

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "bihrt/auto_strategy.hpp"
 #include "bihrt/bih/bih_strategies.hpp"
 #include "bihrt/io/animation_source.hpp"
 #include "cli.hpp"
@@ -49,7 +50,9 @@ void run_stats(const StatsOptions& options) {
   auto strategy = make_any_strategy(options.strategy.strategy, animation, options.strategy.bih);
   const double prepare_ms = median_prepare_ms(*strategy, options.time, options.repeats);
   const auto expand_start = std::chrono::steady_clock::now();
-  const std::optional<TreeStats> tree = bih_tree_stats(*strategy, options.time);
+  // For auto: the tree of whichever strategy served the last of those frames.
+  const Strategy& described = serving_strategy(*strategy);
+  const std::optional<TreeStats> tree = bih_tree_stats(described, options.time);
   const double expand_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - expand_start)
           .count();
@@ -61,6 +64,7 @@ void run_stats(const StatsOptions& options) {
     const nlohmann::json out = {
         {"animation", options.animation},
         {"strategy", std::string(strategy->name())},
+        {"tree_of", std::string(described.name())},
         {"time", options.time},
         {"pair", at.pair},
         {"local_time", at.t},
@@ -85,6 +89,9 @@ void run_stats(const StatsOptions& options) {
   std::printf("strategy     %s (leaf size <= %u, depth <= %u)\n",
               std::string(strategy->name()).c_str(), options.strategy.bih.max_leaf_size,
               options.strategy.bih.max_depth);
+  if (&described != strategy.get())
+    std::printf("tree of      %s, which served the last frame\n",
+                std::string(described.name()).c_str());
   std::printf("time         T = %g (keyframe pair %u, local t = %g)\n", double(options.time),
               at.pair, double(at.t));
   if (strategy->setup_ms() > 0.0)
