@@ -135,7 +135,13 @@ BihConfig with_sah(BihConfig config) {
 }  // namespace
 
 AutoStrategy::AutoStrategy(const Animation& animation, const BihConfig& config)
-    : eager_(animation, config), precomputed_(animation, with_sah(config)) {}
+    : eager_(animation, config), precomputed_(animation, with_sah(config)) {
+  // Eager's first build allocates all its storage, which costs ten times a rebuild; done here,
+  // it belongs to the setup instead of skewing the first measurement of eager's build.
+  const auto start = Clock::now();
+  eager_.prepare(0.0f);
+  warm_up_ms_ = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
 
 void AutoStrategy::prepare(float time) {
   FrameMeasurement frame = tally_.take();

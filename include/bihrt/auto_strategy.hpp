@@ -82,7 +82,8 @@ void record_auto_frame(AutoEstimates& estimates, AutoChoice served, const FrameM
 /// precomputed serves (eager ignores Ray::time, as the Strategy contract allows).
 class AutoStrategy final : public Strategy {
  public:
-  /// Builds the precomputed-sah trees (setup_ms()); `config`'s heuristic is overridden for them.
+  /// Builds the precomputed-sah trees and eager's first tree (setup_ms()); `config`'s heuristic
+  /// is overridden for the precomputed trees.
   AutoStrategy(const Animation& animation, const BihConfig& config);
 
   std::string_view name() const override { return "auto"; }
@@ -93,7 +94,8 @@ class AutoStrategy final : public Strategy {
   void intersect(std::span<const Ray> rays, std::span<Hit> hits) const override;
   void occluded(std::span<const Ray> rays, std::span<std::uint8_t> occluded) const override;
   FrameCounters frame_counters() const override { return serving_->frame_counters(); }
-  double setup_ms() const override { return precomputed_.setup_ms(); }
+  /// The precomputed trees and eager's first build, which allocates its storage.
+  double setup_ms() const override { return precomputed_.setup_ms() + warm_up_ms_; }
   std::size_t memory_bytes() const override {
     return eager_.memory_bytes() + precomputed_.memory_bytes();
   }
@@ -128,6 +130,7 @@ class AutoStrategy final : public Strategy {
   std::optional<AutoChoice> served_;        // empty before the first prepare()
   std::optional<double> pending_build_ms_;  // eager's prepare of the frame in progress
   AutoEstimates estimates_;
+  double warm_up_ms_ = 0.0;
   mutable FrameTally tally_;
 };
 
