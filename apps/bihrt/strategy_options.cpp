@@ -28,8 +28,10 @@ void add_strategy_options(CLI::App& command, StrategyOptions& options, bool with
         .add_option("-s,--strategy", options.strategy,
                     "How the acceleration structure follows the animation: " + known +
                         ". eager rebuilds the BIH every frame, lazy builds a node when a ray "
-                        "first reaches it, precomputed builds one tree per keyframe pair once "
-                        "(precomputed-sah: with SAH splits)")
+                        "first reaches it, refit refits eager's tree to each frame and rebuilds "
+                        "it once it has loosened, precomputed builds one tree per keyframe pair "
+                        "once (precomputed-sah: with SAH splits), auto serves each frame with "
+                        "eager or precomputed-sah, whichever its measurements predict cheaper")
         ->check(CLI::IsMember(all_strategy_names()))
         ->capture_default_str();
   }
