@@ -17,7 +17,7 @@ void LazyBih::reset(std::span<PrimRef> refs, const BBox& bounds, const GlobalGri
   tasks_.resize(capacity);
   prim_ids_.resize(refs.size());
   bounds_ = bounds;
-  // Keys are computed for every triangle, like their boxes; sorting waits for the rays.
+  // The refs come with their keys, as with their boxes; sorting waits for the rays.
   grid_ = grid;
   tasks_[0] = root_task(refs, bounds_);
   states_[0].store(kUnbuilt, std::memory_order_relaxed);

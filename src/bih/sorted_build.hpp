@@ -14,7 +14,9 @@
 //       puts triangle `index` into leaf slot `slot` (tree.prim_ids and whatever else the
 //       source keeps in leaf order) and returns the triangle's box;
 //   void fill_slots_by_id(std::uint32_t begin, std::uint32_t end);
-//       the rest of fill_slot's work for slots whose ids a PartitionBuild has written.
+//       the rest of fill_slot's work for slots whose ids a PartitionBuild has written;
+//   void prefetch(std::uint32_t index) const;
+//       a hint that fill_slot(_, index) comes soon.
 #pragma once
 
 #include <tbb/parallel_invoke.h>
