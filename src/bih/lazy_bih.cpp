@@ -22,8 +22,7 @@ void LazyBih::reset(std::span<PrimRef> refs, const BBox& bounds, const GlobalGri
   tasks_[0] = root_task(refs, bounds_);
   states_[0].store(kUnbuilt, std::memory_order_relaxed);
   node_count_.store(1, std::memory_order_relaxed);
-  nodes_built_.store(0, std::memory_order_relaxed);
-  prims_in_leaves_.store(0, std::memory_order_relaxed);
+  leaf_tally_.store(0, std::memory_order_relaxed);
 }
 
 void LazyBih::build_node(std::uint32_t index) const {
@@ -39,7 +38,7 @@ void LazyBih::build_node(std::uint32_t index) const {
   if (split.is_leaf) {
     for (std::uint32_t i = task.begin; i < task.end; ++i) prim_ids_[i] = refs_[i].prim;
     nodes_[index] = BihNode::leaf(task.begin, task.size());
-    prims_in_leaves_.fetch_add(task.size(), std::memory_order_relaxed);
+    leaf_tally_.fetch_add((std::uint64_t(1) << 32) | task.size(), std::memory_order_relaxed);
   } else {
     const std::uint32_t left = node_count_.fetch_add(2, std::memory_order_relaxed);
     tasks_[left] = split.left;
@@ -48,7 +47,6 @@ void LazyBih::build_node(std::uint32_t index) const {
     states_[left + 1].store(kUnbuilt, std::memory_order_relaxed);
     nodes_[index] = BihNode::inner(split.axis, left, split.clip_left, split.clip_right);
   }
-  nodes_built_.fetch_add(1, std::memory_order_relaxed);
   state.store(kBuilt, std::memory_order_release);
 }
 

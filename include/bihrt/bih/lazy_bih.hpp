@@ -57,9 +57,15 @@ class LazyBih {
   void build_all() const;
 
   /// Nodes built so far in this frame.
-  std::size_t nodes_built() const { return nodes_built_.load(std::memory_order_relaxed); }
+  std::size_t nodes_built() const {
+    // Every built inner node claimed two children: node_count_ = 1 + 2 (inner nodes built).
+    return (node_count_.load(std::memory_order_relaxed) - 1) / 2 +
+           (leaf_tally_.load(std::memory_order_relaxed) >> 32);
+  }
   /// Triangles sorted into built leaves so far in this frame.
-  std::size_t prims_in_leaves() const { return prims_in_leaves_.load(std::memory_order_relaxed); }
+  std::size_t prims_in_leaves() const {
+    return leaf_tally_.load(std::memory_order_relaxed) & 0xFFFFFFFFu;
+  }
   std::size_t node_capacity() const { return nodes_.size(); }
 
  private:
@@ -72,9 +78,11 @@ class LazyBih {
   mutable std::vector<NodeTask> tasks_;
   mutable std::unique_ptr<std::atomic<std::uint8_t>[]> states_;
   mutable std::vector<std::uint32_t> prim_ids_;
-  mutable std::atomic<std::uint32_t> node_count_{0};
-  mutable std::atomic<std::size_t> nodes_built_{0};
-  mutable std::atomic<std::size_t> prims_in_leaves_{0};
+  // One atomic add per node built, each counter on a cache line of its own: threads building
+  // nodes at once contend for these lines, which cost more than the counting.
+  alignas(64) mutable std::atomic<std::uint32_t> node_count_{0};
+  /// Leaves built (high 32 bits) and the triangles in them (low 32 bits).
+  alignas(64) mutable std::atomic<std::uint64_t> leaf_tally_{0};
   std::span<PrimRef> refs_;
   BihConfig config_;
   GlobalGrid grid_;
