@@ -55,12 +55,16 @@ class EagerStrategy : public Strategy {
 
 /// Eager's tree, refitted to each new frame instead of rebuilt (refit_frame_bih()), and rebuilt
 /// only once refitting has loosened it too far: when its surface area cost has grown past
-/// kRebuildGrowth times the cost it had when built. Traces like eager, same hits; a frame
-/// costs a blend and one pass over the nodes until the shape has moved far from the built one.
+/// kRebuildGrowth times the cost it had when built. Same hits as eager; a frame costs a blend
+/// and one pass over the nodes until the shape has moved far from the built one, but the
+/// refitted tree traces slower than a new one, by more than its box areas suggest (the BIH's
+/// clip planes overlap more as the triangles drift): refit pays where building dominates.
 class RefitStrategy final : public EagerStrategy {
  public:
   /// Rebuild once the refitted tree's cost exceeds the freshly built tree's by this factor.
-  static constexpr double kRebuildGrowth = 1.5;
+  /// Measured on the built-ins (bihrt bench, 40 frames): 1.5 let the hand's tree loosen until
+  /// it traced 1.7x slower than eager's; 1.1 rebuilt so often that little was saved.
+  static constexpr double kRebuildGrowth = 1.25;
 
   using EagerStrategy::EagerStrategy;
 
