@@ -219,6 +219,38 @@ TEST(BihStrategies, LazyBuildsOnlyWhatRaysReach) {
   EXPECT_EQ(lazy.frame_counters().prims_in_leaves, soup.triangle_count());
 }
 
+/// Triangles under node `index` of a built tree.
+std::uint32_t subtree_size(const BihTree& tree, std::uint32_t index) {
+  const BihNode& node = tree.node(index);
+  return node.is_leaf()
+             ? node.prim_count()
+             : subtree_size(tree, node.left_child()) + subtree_size(tree, node.right_child());
+}
+
+/// Nodes of `tree` over more than `threshold` triangles.
+std::size_t nodes_larger_than(const BihTree& tree, std::uint32_t index, std::uint32_t threshold) {
+  const BihNode& node = tree.node(index);
+  if (node.is_leaf() || subtree_size(tree, index) <= threshold) return 0;
+  return 1 + nodes_larger_than(tree, node.left_child(), threshold) +
+         nodes_larger_than(tree, node.right_child(), threshold);
+}
+
+TEST(BihStrategies, LazyBuildsTheTopOfItsTreeBeforeTheRays) {
+  // prepare() builds exactly the nodes of more than parallel_threshold triangles (the lazy tree
+  // is eager's, node for node, so eager's tree says which those are), and no leaf.
+  const Animation soup = test::make_triangle_soup(6000, 1, 0.0f, 5);
+  BihConfig config;
+  config.parallel_threshold = 1000;
+  LazyStrategy lazy(soup, config);
+  lazy.prepare(0.0f);
+  EagerStrategy eager(soup, config);
+  eager.prepare(0.0f);
+  const std::size_t large = nodes_larger_than(eager.tree(), 0, config.parallel_threshold);
+  EXPECT_GE(large, 7u);  // the root and at least two levels below it
+  EXPECT_EQ(lazy.frame_counters().nodes_built, large);
+  EXPECT_EQ(lazy.frame_counters().prims_in_leaves, 0u);
+}
+
 TEST(BihStrategies, PrecomputedAtLocalTimeEqualsEagerOnTheBlendedMesh) {
   const Animation sphere = test::make_sphere(30, 40, 1.0f, 4);
   const Animation soup = test::make_triangle_soup(3000, 4, 0.25f, 8);

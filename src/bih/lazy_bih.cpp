@@ -1,5 +1,6 @@
 #include "bihrt/bih/lazy_bih.hpp"
 
+#include <tbb/parallel_invoke.h>
 #include <thread>
 
 namespace bihrt {
@@ -23,6 +24,21 @@ void LazyBih::reset(std::span<PrimRef> refs, const BBox& bounds, const GlobalGri
   states_[0].store(kUnbuilt, std::memory_order_relaxed);
   node_count_.store(1, std::memory_order_relaxed);
   leaf_tally_.store(0, std::memory_order_relaxed);
+  if (refs.size() > config.parallel_threshold) build_top(0);
+}
+
+// Every frame's rays pass through the top of the tree, and there the first ray's thread would
+// partition most of the array alone while the others wait for it; built here, the two halves
+// of each large node are partitioned by two cores at once.
+void LazyBih::build_top(std::uint32_t index) const {
+  build_node(index);
+  const BihNode& built = nodes_[index];
+  if (built.is_leaf()) return;
+  const auto build_if_large = [this](std::uint32_t child) {
+    if (tasks_[child].size() > config_.parallel_threshold) build_top(child);
+  };
+  tbb::parallel_invoke([&] { build_if_large(built.left_child()); },
+                       [&] { build_if_large(built.right_child()); });
 }
 
 void LazyBih::build_node(std::uint32_t index) const {

@@ -40,7 +40,8 @@ class LazyBih {
  public:
   /// Starts a new tree over `refs`, whose box is `bounds` and whose keys are set for `grid`
   /// (the grid of `bounds`). The refs are reordered in place as nodes are built and must
-  /// outlive the frame. Only the root's task is set up. Not thread-safe: call between frames.
+  /// outlive the frame. Nodes of more than config.parallel_threshold triangles are built at
+  /// once, in parallel; the rest wait for the rays. Not thread-safe: call between frames.
   void reset(std::span<PrimRef> refs, const BBox& bounds, const GlobalGrid& grid,
              const BihConfig& config);
 
@@ -72,6 +73,7 @@ class LazyBih {
   enum State : std::uint8_t { kUnbuilt, kBuilding, kBuilt };
 
   void build_node(std::uint32_t index) const;
+  void build_top(std::uint32_t index) const;
 
   // Mutable: building on demand is an implementation detail of a logically const lookup.
   mutable std::vector<BihNode> nodes_;
