@@ -35,13 +35,12 @@ FrameCounters EagerStrategy::frame_counters() const {
 
 void RefitStrategy::prepare(float time) {
   frame_.blend(animation_, time);
-  rebuilt_this_frame_ = rebuilds_ == 0;
-  if (rebuilt_this_frame_) return rebuild();
-  const double cost = refit_frame_bih(animation_.faces(), frame_, tree_, triangles_);
-  if (cost > kRebuildGrowth * built_cost_) {
-    rebuilt_this_frame_ = true;
-    rebuild();
-  }
+  // Only a refit tells how loose the tree has become, so a frame that rebuilds pays for one
+  // refit as well.
+  rebuilt_this_frame_ =
+      rebuilds_ == 0 ||
+      refit_frame_bih(animation_.faces(), frame_, tree_, triangles_) > kRebuildGrowth * built_cost_;
+  if (rebuilt_this_frame_) rebuild();
 }
 
 void RefitStrategy::rebuild() {
