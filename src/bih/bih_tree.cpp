@@ -41,19 +41,20 @@ void build_bih(std::span<PrimRef> refs, const BihConfig& config, BihTree& tree,
   detail::start_tree(refs.size(), bounds_of(refs), config, tree);
   if (refs.empty()) return;
   const GlobalGrid grid(tree.bounds);
-  assign_keys(refs, grid);
   if (config.heuristic == SplitHeuristic::kGlobal) {
+    // One pass sets each ref's key and makes its sort item.
     scratch.items.resize(refs.size());
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, refs.size(), 8192), [&](const auto& r) {
-      for (std::size_t i = r.begin(); i < r.end(); ++i)
+      for (std::size_t i = r.begin(); i < r.end(); ++i) {
+        refs[i].key = grid.key(refs[i]);
         scratch.items[i] = detail::keyed_index(refs[i].key, std::uint32_t(i));
+      }
     });
-    detail::sort_by_key(scratch.items, scratch.items_tmp, grid.key_bits());
-    scratch.cell_refs.resize(refs.size());
     RefSource source(refs, tree);
-    detail::SortedBuild(scratch.items, source, scratch.cell_refs, config, grid, tree).run();
+    detail::sort_and_build(scratch, source, config, grid, tree);
     return;
   }
+  assign_keys(refs, grid);
   std::atomic<std::uint32_t> node_slots{1};
   tree.node_count = detail::PartitionBuild(refs, config, grid, tree, node_slots)
                         .build(0, root_task(refs, tree.bounds));

@@ -22,6 +22,21 @@ TriangleVertices vertices_of(const Face& f, std::span<const Vec3> positions) {
   return {positions[f[0]], positions[f[1]], positions[f[2]]};
 }
 
+/// The vertices of the triangle in leaf slot `slot` of `tree`, at the frame's positions.
+TriangleVertices slot_vertices(std::span<const Face> faces, std::span<const Vec3> positions,
+                               const BihTree& tree, std::uint32_t slot) {
+  return vertices_of(faces[tree.prim_ids[slot]], positions);
+}
+
+/// The ref of triangle `index` with its key: the one definition eager's and lazy's builds
+/// share, which keeps their trees equal node for node.
+PrimRef keyed_triangle_ref(std::span<const Face> faces, const BlendedFrame& frame,
+                           std::uint32_t index) {
+  PrimRef ref = triangle_ref(faces[index], frame.positions, index);
+  ref.key = frame.grid.key(ref);
+  return ref;
+}
+
 /// The box of the triangles, for meshes with vertices that belong to no triangle.
 BBox triangle_bounds(std::span<const Face> faces, std::span<const Vec3> positions) {
   return tbb::parallel_reduce(
@@ -42,11 +57,7 @@ class FrameSource {
               std::span<TriangleVertices> triangles)
       : faces_(faces), frame_(frame), tree_(tree), triangles_(triangles) {}
 
-  PrimRef ref(std::uint32_t index) const {
-    PrimRef ref = triangle_ref(faces_[index], frame_.positions, index);
-    ref.key = frame_.grid.key(ref);
-    return ref;
-  }
+  PrimRef ref(std::uint32_t index) const { return keyed_triangle_ref(faces_, frame_, index); }
   void prefetch(std::uint32_t index) const {
     const Face& f = faces_[index];
     __builtin_prefetch(&f);
@@ -58,7 +69,7 @@ class FrameSource {
   }
   void fill_slots_by_id(std::uint32_t begin, std::uint32_t end) {
     for (std::uint32_t slot = begin; slot < end; ++slot)
-      triangles_[slot] = vertices_of(faces_[tree_.prim_ids[slot]], frame_.positions);
+      triangles_[slot] = slot_vertices(faces_, frame_.positions, tree_, slot);
   }
 
  private:
@@ -76,11 +87,11 @@ void build_from_refs(std::span<const Face> faces, const BlendedFrame& frame,
   make_prim_refs(faces, frame.positions, refs);
   build_bih(refs, config, tree, scratch);
   triangles.resize(tree.prim_ids.size());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, triangles.size(), kGrain),
-                    [&](const auto& r) {
-                      for (std::size_t i = r.begin(); i < r.end(); ++i)
-                        triangles[i] = vertices_of(faces[tree.prim_ids[i]], frame.positions);
-                    });
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, triangles.size(), kGrain), [&](const auto& r) {
+        for (std::size_t i = r.begin(); i < r.end(); ++i)
+          triangles[i] = slot_vertices(faces, frame.positions, tree, std::uint32_t(i));
+      });
 }
 
 /// The bottom-up pass of refit_frame_bih().
@@ -123,7 +134,7 @@ class Refit {
     BBox box;
     for (std::uint32_t slot = node.first_prim(); slot < node.first_prim() + node.prim_count();
          ++slot) {
-      if (regather_) triangles_[slot] = vertices_of(faces_[tree_.prim_ids[slot]], frame_.positions);
+      if (regather_) triangles_[slot] = slot_vertices(faces_, frame_.positions, tree_, slot);
       box.extend(box_of(triangles_[slot]));
     }
     out = {box, double(node.prim_count()) * box.half_area()};
@@ -149,10 +160,8 @@ void make_keyed_prim_refs(std::span<const Face> faces, const BlendedFrame& frame
                           std::vector<PrimRef>& out) {
   out.resize(faces.size());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, faces.size(), kGrain), [&](const auto& r) {
-    for (std::size_t i = r.begin(); i < r.end(); ++i) {
-      out[i] = triangle_ref(faces[i], frame.positions, std::uint32_t(i));
-      out[i].key = frame.grid.key(out[i]);
-    }
+    for (std::size_t i = r.begin(); i < r.end(); ++i)
+      out[i] = keyed_triangle_ref(faces, frame, std::uint32_t(i));
   });
 }
 
@@ -169,14 +178,11 @@ void build_frame_bih(std::span<const Face> faces, const BlendedFrame& frame,
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, faces.size(), kGrain), [&](const auto& r) {
     for (std::size_t i = r.begin(); i < r.end(); ++i) {
       const auto index = std::uint32_t(i);
-      scratch.items[i] = detail::keyed_index(
-          frame.grid.key(triangle_ref(faces[i], frame.positions, index)), index);
+      scratch.items[i] = detail::keyed_index(keyed_triangle_ref(faces, frame, index).key, index);
     }
   });
-  detail::sort_by_key(scratch.items, scratch.items_tmp, frame.grid.key_bits());
-  scratch.cell_refs.resize(faces.size());
   FrameSource source(faces, frame, tree, triangles);
-  detail::SortedBuild(scratch.items, source, scratch.cell_refs, config, frame.grid, tree).run();
+  detail::sort_and_build(scratch, source, config, frame.grid, tree);
 }
 
 double refit_frame_bih(std::span<const Face> faces, const BlendedFrame& frame, BihTree& tree,

@@ -192,4 +192,14 @@ class SortedBuild {
   PartitionBuild within_cell_;
 };
 
+/// The global heuristic's tree from scratch.items (keyed_index() items, unsorted), over the
+/// triangles of `source`: the sort, then the walk.
+template <class Source>
+void sort_and_build(BihBuildScratch& scratch, Source& source, const BihConfig& config,
+                    const GlobalGrid& grid, BihTree& tree) {
+  sort_by_key(scratch.items, scratch.items_tmp, grid.key_bits());
+  scratch.cell_refs.resize(scratch.items.size());
+  SortedBuild(scratch.items, source, scratch.cell_refs, config, grid, tree).run();
+}
+
 }  // namespace bihrt::detail
