@@ -1,5 +1,7 @@
 #include "bihrt/bih/bih_strategies.hpp"
 
+#include <bit>
+
 #include <cassert>
 #include <chrono>
 
@@ -186,8 +188,12 @@ void PrecomputedStrategy::for_each_time_run(std::span<const Ray> rays, TraceRun&
     const KeyframeTime at = time_of(rays[first]);
     std::size_t end = first + 1;
     while (end < rays.size()) {
-      const KeyframeTime next = time_of(rays[end]);
-      if (next.pair != at.pair || next.t != at.t) break;
+      // Rays of one batch mostly share their time to the bit: locate only where it changes.
+      if (std::bit_cast<std::uint32_t>(rays[end].time) !=
+          std::bit_cast<std::uint32_t>(rays[end - 1].time)) {
+        const KeyframeTime next = time_of(rays[end]);
+        if (next.pair != at.pair || next.t != at.t) break;
+      }
       ++end;
     }
     trace(first, end - first, at);

@@ -11,6 +11,8 @@
 
 #include <cstdint>
 
+#include "transpose_8x8.hpp"
+
 namespace bihrt::simd {
 
 struct Lanes8 {
@@ -28,6 +30,11 @@ struct Lanes8 {
   }
   static void store_int(std::uint32_t* p, Int x) {
     _mm256_store_si256(reinterpret_cast<__m256i*>(p), x);
+  }
+
+  /// out[j] = (rows[0][j], ..., rows[7][j]) for j < 8: eight rows of eight floats, transposed.
+  static void load_transposed(const float* const rows[kWidth], Float out[8]) {
+    transpose_8x8<Lanes8>(rows, out);
   }
 
   static Float add(Float a, Float b) { return _mm256_add_ps(a, b); }
@@ -85,6 +92,8 @@ struct Lanes8 {
     return _mm256_castsi256_ps(_mm256_cmpeq_epi32(set, lane_bit));
   }
   static std::uint32_t bits(Mask m) { return std::uint32_t(_mm256_movemask_ps(m)); }
+  /// The sign bit of each lane, as lane bits.
+  static std::uint32_t sign_bits(Float x) { return std::uint32_t(_mm256_movemask_ps(x)); }
 };
 
 }  // namespace bihrt::simd

@@ -10,6 +10,8 @@
 
 #include <cstdint>
 
+#include "transpose_8x8.hpp"
+
 namespace bihrt::simd {
 
 struct Lanes16 {
@@ -27,6 +29,16 @@ struct Lanes16 {
   static Int broadcast_int(std::uint32_t x) { return _mm512_set1_epi32(int(x)); }
   static Int load_int(const std::uint32_t* p) { return _mm512_load_si512(p); }
   static void store_int(std::uint32_t* p, Int x) { _mm512_store_si512(p, x); }
+
+  /// out[j] = (rows[0][j], ..., rows[15][j]) for j < 8: sixteen rows of eight floats,
+  /// transposed (as two 8 x 8 blocks in 256-bit halves, joined at the end).
+  static void load_transposed(const float* const rows[kWidth], Float out[8]) {
+    __m256 low[8], high[8];
+    transpose_8x8<Lanes16>(rows, low);
+    transpose_8x8<Lanes16>(rows + 8, high);
+    for (int j = 0; j < 8; ++j)
+      out[j] = _mm512_insertf32x8(_mm512_castps256_ps512(low[j]), high[j], 1);
+  }
 
   static Float add(Float a, Float b) { return _mm512_add_ps(a, b); }
   static Float sub(Float a, Float b) { return _mm512_sub_ps(a, b); }
@@ -70,6 +82,8 @@ struct Lanes16 {
   static bool any(Mask m) { return m != 0; }
   static Mask from_bits(std::uint32_t bits) { return Mask(bits); }
   static std::uint32_t bits(Mask m) { return m; }
+  /// The sign bit of each lane, as lane bits.
+  static std::uint32_t sign_bits(Float x) { return _mm512_movepi32_mask(_mm512_castps_si512(x)); }
 };
 
 }  // namespace bihrt::simd

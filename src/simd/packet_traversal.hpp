@@ -25,9 +25,11 @@
 #include <array>
 #include <bit>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <numeric>
 #include <span>
+#include <type_traits>
 #include <vector>
 
 #include "bihrt/bih/traversal.hpp"
@@ -51,12 +53,54 @@ typename L::Float widen_down(typename L::Float t) {
   return L::sub(t, L::mul(L::abs(t), L::broadcast(detail::kIntervalSlack)));
 }
 
+/// One bit per lane of a packet (bit k: lane k).
+using LaneBits = std::uint32_t;
+
 /// What the set-up decided for each lane of a chunk of rays, as lane bits.
 struct LaneTriage {
-  std::uint32_t packet = 0;  ///< may join a packet
-  std::uint32_t scalar = 0;  ///< traced one at a time (NaN or infinite fields)
+  LaneBits packet = 0;  ///< may join a packet
+  LaneBits scalar = 0;  ///< traced one at a time (NaN or infinite fields)
   // Every other lane misses everything: a zero or non-finite direction, or a segment outside
   // the tree's box.
+};
+
+/// Up to W rays of a batch gathered into lanes: lane k holds rays[index[k]] for k < count;
+/// the lanes past count repeat the last ray and take no part.
+template <class L>
+struct GatheredRays {
+  using F = typename L::Float;
+  static constexpr int W = L::kWidth;
+  F origin[3], direction[3], tmin, tmax;
+  LaneBits present;  ///< the lanes that hold a ray of their own
+
+  GatheredRays(std::span<const Ray> rays, const std::uint32_t* index, int count)
+      : present(count >= 32 ? ~LaneBits(0) : (LaneBits(1) << count) - 1) {
+    // The first eight floats of a Ray are its origin, direction, tmin and tmax.
+    static_assert(std::is_standard_layout_v<Ray> && offsetof(Ray, origin) == 0 &&
+                  offsetof(Ray, direction) == 3 * sizeof(float) &&
+                  offsetof(Ray, tmin) == 6 * sizeof(float) &&
+                  offsetof(Ray, tmax) == 7 * sizeof(float));
+    const float* row[W];
+    for (int lane = 0; lane < count; ++lane) row[lane] = &rays[index[lane]].origin.x;
+    for (int lane = count; lane < W; ++lane) row[lane] = row[count - 1];
+    F fields[8];
+    L::load_transposed(row, fields);
+    for (int a = 0; a < 3; ++a) {
+      origin[a] = fields[a];
+      direction[a] = fields[3 + a];
+    }
+    tmin = fields[6];
+    tmax = fields[7];
+  }
+
+  /// Whether the rays' directions have the same signs on every axis (a coherent chunk).
+  bool one_octant() const {
+    for (const F& d : direction) {
+      const LaneBits down = L::sign_bits(d) & present;
+      if (down != 0 && down != present) return false;
+    }
+    return true;
+  }
 };
 
 /// The rays of one chunk, lane by lane, with the per-ray constants of traversal and of the
@@ -74,33 +118,20 @@ struct PacketRays {
   alignas(64) float tmax[W];
   alignas(64) float tnear[W];  ///< the segment clipped to the tree's box
   alignas(64) float tfar[W];
-  std::uint32_t downward_lanes[3];  ///< per axis, the lanes whose direction runs down it
-  std::uint32_t shear_lanes[3];     ///< per axis k, the lanes whose shear maps k to z
+  LaneBits downward_lanes[3];  ///< per axis, the lanes whose direction runs down it
+  LaneBits shear_lanes[3];     ///< per axis k, the lanes whose shear maps k to z
 
-  /// Loads rays[index[lane]] into each lane (lanes past index.size() take no part).
-  LaneTriage set_up(std::span<const Ray> rays, std::span<const std::uint32_t> index,
-                    const BBox& bounds) {
-    alignas(64) float direction[3][W];
-    for (int lane = 0; lane < W; ++lane) {
-      const bool present = std::size_t(lane) < index.size();
-      const Ray ray = present ? rays[index[lane]] : Ray{{}, {}, 0.0f, 0.0f};
-      for (int a = 0; a < 3; ++a) {
-        origin[a][lane] = ray.origin[a];
-        direction[a][lane] = ray.direction[a];
-      }
-      tmin[lane] = ray.tmin;
-      tmax[lane] = ray.tmax;
-    }
-    const std::uint32_t present =
-        rays.size() >= std::size_t(W) ? (1u << W) - 1u : (1u << rays.size()) - 1u;
+  LaneTriage set_up(const GatheredRays<L>& rays, const BBox& bounds) {
+    const LaneBits present = rays.present;
     const F infinity = L::broadcast(kInfinity), zero = L::broadcast(0.0f);
     const auto finite = [&](F x) { return L::less(L::abs(x), infinity); };
-    F o[3], d[3], inv[3];
+    const F* o = rays.origin;
+    const F* d = rays.direction;
+    F inv[3];
     M down[3];
     M finite_origin = L::from_bits(present), finite_direction = L::from_bits(present);
     for (int a = 0; a < 3; ++a) {
-      o[a] = L::load(origin[a]);
-      d[a] = L::load(direction[a]);
+      L::store(origin[a], o[a]);
       inv[a] = L::div(L::broadcast(1.0f), d[a]);
       down[a] = L::less(inv[a], zero);  // signbit(1/d) wherever d is finite
       L::store(inv_dir[a], inv[a]);
@@ -108,7 +139,9 @@ struct PacketRays {
       finite_origin = L::mask_and(finite_origin, finite(o[a]));
       finite_direction = L::mask_and(finite_direction, finite(d[a]));
     }
-    const F t0 = L::load(tmin), t1 = L::load(tmax);
+    const F t0 = rays.tmin, t1 = rays.tmax;
+    L::store(tmin, t0);
+    L::store(tmax, t1);
     LaneTriage triage;
     triage.scalar =
         present & ~L::bits(L::mask_and(L::mask_and(finite_origin, finite(t0)), L::equal(t1, t1)));
@@ -127,7 +160,7 @@ struct PacketRays {
     const F d_y = by_axis(d[2], d[0], d[1]);
     L::store(shear[0], L::div(d_x, d_z));
     L::store(shear[1], L::div(d_y, d_z));
-    L::store(shear[2], L::div(L::broadcast(1.0f), d_z));
+    L::store(shear[2], by_axis(inv[0], inv[1], inv[2]));  // 1 / d_z, already divided
     shear_lanes[0] = L::bits(onto_x);
     shear_lanes[1] = L::bits(onto_y);
     shear_lanes[2] = L::bits(onto_z);
@@ -151,7 +184,7 @@ struct PacketRays {
   }
 
   /// The lanes of `lanes` that run the same way as `lane` on every axis.
-  std::uint32_t lanes_like(std::uint32_t lanes, int lane) const {
+  LaneBits lanes_like(LaneBits lanes, int lane) const {
     for (int a = 0; a < 3; ++a)
       lanes &= (downward_lanes[a] >> lane) & 1u ? downward_lanes[a] : ~downward_lanes[a];
     return lanes;
@@ -169,7 +202,7 @@ struct Packet {
   M active;
 
   /// The packet of `lane_bits`, lanes that all run the same way along every axis.
-  Packet(const PacketRays<L>& rays, std::uint32_t lane_bits) : active(L::from_bits(lane_bits)) {
+  Packet(const PacketRays<L>& rays, LaneBits lane_bits) : active(L::from_bits(lane_bits)) {
     const int first = std::countr_zero(lane_bits);
     for (int a = 0; a < 3; ++a) {
       origin[a] = L::load(rays.origin[a]);
@@ -306,7 +339,7 @@ struct TriangleLanes {
     alignas(64) float v[9][L::kWidth];
     const F in[9] = {ax, ay, bx, by, cx, cy, wa, wb, wc};
     for (int i = 0; i < 9; ++i) L::store(v[i], in[i]);
-    for (std::uint32_t rest = L::bits(lanes); rest != 0; rest &= rest - 1) {
+    for (LaneBits rest = L::bits(lanes); rest != 0; rest &= rest - 1) {
       const int k = std::countr_zero(rest);
       const double dax = v[0][k], day = v[1][k], dbx = v[2][k], dby = v[3][k], dcx = v[4][k],
                    dcy = v[5][k];
@@ -334,7 +367,7 @@ void for_each_shear_axis(const Packet<L>& packet, typename L::Mask mask, Body&& 
 /// The nearest hits of one packet (intersect_triangles of triangle_leaf.hpp, lane by lane).
 template <class L, class Nodes, class Triangles>
 void trace_nearest(const Nodes& nodes, const Triangles& triangles, const PacketRays<L>& rays,
-                   std::uint32_t lanes, Hit* hits) {
+                   LaneBits lanes, Hit* hits) {
   using F = typename L::Float;
   using M = typename L::Mask;
   using I = typename L::Int;
@@ -342,7 +375,9 @@ void trace_nearest(const Nodes& nodes, const Triangles& triangles, const PacketR
   F nearest = L::load(rays.tmax);
   F bound = nearest;  // nearest, or the float above it once a hit is found (to see ties)
   I prim = L::broadcast_int(kNoPrim);
-  F u = L::broadcast(0.0f), v = L::broadcast(0.0f);
+  // The nearest hit's barycentric numerators and determinant: u and v are divided out once,
+  // at the end (the same division the scalar test performs at the hit).
+  F wb = L::broadcast(0.0f), wc = wb, det = L::broadcast(1.0f);
   M live = packet.active;
   traverse_packet<L>(
       nodes, packet, L::load(rays.tnear), L::load(rays.tfar), nearest, live,
@@ -358,8 +393,9 @@ void trace_nearest(const Nodes& nodes, const Triangles& triangles, const PacketR
             nearest = L::select(better, test.t, nearest);
             bound = L::select(better, L::next_up(test.t), bound);
             prim = L::select_int(better, tri_prim, prim);
-            u = L::select(better, L::div(test.wb, test.det), u);
-            v = L::select(better, L::div(test.wc, test.det), v);
+            wb = L::select(better, test.wb, wb);
+            wc = L::select(better, test.wc, wc);
+            det = L::select(better, test.det, det);
           }
         });
         return false;
@@ -367,10 +403,10 @@ void trace_nearest(const Nodes& nodes, const Triangles& triangles, const PacketR
   alignas(64) float t_out[L::kWidth], u_out[L::kWidth], v_out[L::kWidth];
   alignas(64) std::uint32_t prim_out[L::kWidth];
   L::store(t_out, nearest);
-  L::store(u_out, u);
-  L::store(v_out, v);
+  L::store(u_out, L::div(wb, det));
+  L::store(v_out, L::div(wc, det));
   L::store_int(prim_out, prim);
-  for (std::uint32_t rest = lanes; rest != 0; rest &= rest - 1) {
+  for (LaneBits rest = lanes; rest != 0; rest &= rest - 1) {
     const int lane = std::countr_zero(rest);
     hits[lane] = prim_out[lane] == kNoPrim
                      ? Hit{}
@@ -382,7 +418,7 @@ void trace_nearest(const Nodes& nodes, const Triangles& triangles, const PacketR
 /// at its first hit, and the packet stops when no lane is left.
 template <class L, class Nodes, class Triangles>
 void trace_any(const Nodes& nodes, const Triangles& triangles, const PacketRays<L>& rays,
-               std::uint32_t lanes, std::uint8_t* occluded) {
+               LaneBits lanes, std::uint8_t* occluded) {
   using F = typename L::Float;
   using M = typename L::Mask;
   const Packet<L> packet(rays, lanes);
@@ -400,48 +436,46 @@ void trace_any(const Nodes& nodes, const Triangles& triangles, const PacketRays<
                        });
                        return !L::any(live);
                      });
-  const std::uint32_t blocked = lanes & ~L::bits(live);
-  for (std::uint32_t rest = lanes; rest != 0; rest &= rest - 1) {
+  const LaneBits blocked = lanes & ~L::bits(live);
+  for (LaneBits rest = lanes; rest != 0; rest &= rest - 1) {
     const int lane = std::countr_zero(rest);
     occluded[lane] = (blocked >> lane) & 1u;
   }
 }
 
-/// The rays of a batch in an order that keeps each direction octant together (a stable
-/// counting sort of their indices), so that an incoherent batch (ambient occlusion rays) still
-/// fills packets whose lanes share their signs; a batch of one octant keeps its order.
+/// Rays of a batch put in an order that keeps each direction octant together (a stable
+/// counting sort of their indices), so that incoherent rays (ambient occlusion) still fill
+/// packets whose lanes share their signs. (A template over L only to give each ISA's copy a
+/// name of its own: see the top of this file.)
 template <class L>
 class OctantOrder {
  public:
-  /// Indices of `rays`, octant by octant; runs()[k] .. runs()[k + 1] is octant k's.
-  std::span<const std::uint32_t> sort(std::span<const Ray> rays) {
-    indices_.resize(rays.size());
-    keys_.resize(rays.size());
-    std::uint8_t all = 7, any = 0;
-    for (std::size_t i = 0; i < rays.size(); ++i) {
-      keys_[i] = octant_of(rays[i].direction);
-      all &= keys_[i];
-      any |= keys_[i];
+  void clear() {
+    indices_.clear();
+    keys_.clear();
+  }
+  /// Adds rays[first, first + count) to the rays to sort.
+  void add(std::span<const Ray> rays, std::size_t first, std::size_t count) {
+    for (std::size_t i = first; i < first + count; ++i) {
+      indices_.push_back(std::uint32_t(i));
+      keys_.push_back(octant_of(rays[i].direction));
     }
-    // Coherent batches (primary and shadow rays) mostly lie in one octant: keep their order.
-    if (all == any) {
-      std::iota(indices_.begin(), indices_.end(), 0u);
-      runs_.fill(0);
-      std::fill(runs_.begin() + any + 1, runs_.end(), std::uint32_t(rays.size()));
-      return indices_;
-    }
+  }
+  /// The indices added, octant by octant; runs()[k] .. runs()[k + 1] is octant k's.
+  std::span<const std::uint32_t> sort() {
     runs_.fill(0);
     for (const std::uint8_t key : keys_) ++runs_[key + 1u];
     for (std::size_t k = 1; k < runs_.size(); ++k) runs_[k] += runs_[k - 1];
     std::array<std::uint32_t, 8> next;
     std::copy_n(runs_.begin(), 8, next.begin());
-    for (std::size_t i = 0; i < rays.size(); ++i) indices_[next[keys_[i]]++] = std::uint32_t(i);
-    return indices_;
+    sorted_.resize(indices_.size());
+    for (std::size_t i = 0; i < indices_.size(); ++i) sorted_[next[keys_[i]]++] = indices_[i];
+    return sorted_;
   }
   const std::array<std::uint32_t, 9>& runs() const { return runs_; }
 
  private:
-  std::vector<std::uint32_t> indices_;
+  std::vector<std::uint32_t> indices_, sorted_;
   std::vector<std::uint8_t> keys_;
   std::array<std::uint32_t, 9> runs_{};
 
@@ -450,39 +484,69 @@ class OctantOrder {
   }
 };
 
-/// The packet driver of both queries: the batch in octant order, chunks of W rays of one
-/// octant, packets of the lanes that share their signs, single rays for the rest. For each
-/// chunk, trace_packet(chunk, lanes, out) answers the lanes of a packet into out[lane],
-/// trace_single(ray) one ray; lanes that miss the tree get `miss`.
+/// The packet driver of both queries. The batch is read in chunks of W consecutive rays; a
+/// chunk whose rays share their direction signs (primary and shadow rays, mostly) is traced
+/// where it lies, and the rays of the other chunks are traced afterwards in octant order.
+/// Within a chunk, the lanes that share their signs form a packet, and groups too small for
+/// one are traced one ray at a time. trace_packet(chunk, lanes, out) answers the lanes of a
+/// packet into out[lane], trace_single(ray) one ray; lanes that miss the tree get `miss`.
 template <class L, class Out, class PacketFn, class SingleFn>
 void trace_in_packets(std::span<const Ray> rays, std::span<Out> answers, const BBox& bounds,
                       Out miss, PacketFn&& trace_packet, SingleFn&& trace_single) {
-  thread_local OctantOrder<L> order;
-  const std::span<const std::uint32_t> sorted = order.sort(rays);
+  constexpr int W = L::kWidth;
   PacketRays<L> chunk;
-  Out lane_answers[L::kWidth];
+  Out lane_answers[W];
+  // Answers the rays rays[index[lane]], lane < count, into lane_answers.
+  const auto trace_chunk = [&](const GatheredRays<L>& gathered, const std::uint32_t* index,
+                               int count) {
+    LaneTriage triage = chunk.set_up(gathered, bounds);
+    for (LaneBits lanes = triage.packet; lanes != 0;) {
+      const LaneBits group = chunk.lanes_like(lanes, std::countr_zero(lanes));
+      lanes &= ~group;
+      if (std::popcount(group) >= kMinPacketLanes<L>)
+        trace_packet(chunk, group, lane_answers);
+      else
+        triage.scalar |= group;
+    }
+    const LaneBits traced = triage.scalar | triage.packet;
+    for (int lane = 0; lane < count; ++lane)
+      if (!((traced >> lane) & 1u)) lane_answers[lane] = miss;
+    for (LaneBits rest = triage.scalar; rest != 0; rest &= rest - 1) {
+      const int lane = std::countr_zero(rest);
+      lane_answers[lane] = trace_single(rays[index[lane]]);
+    }
+  };
+
+  thread_local OctantOrder<L> mixed;
+  mixed.clear();
+  // Once most chunks have mixed signs the batch is incoherent: sort the rest unread.
+  std::size_t chunks = 0, mixed_chunks = 0;
+  for (std::size_t first = 0; first < rays.size(); first += W) {
+    const int count = int(std::min<std::size_t>(W, rays.size() - first));
+    ++chunks;
+    if (mixed_chunks >= 2 && 2 * mixed_chunks > chunks) {
+      mixed.add(rays, first, std::size_t(count));
+      continue;
+    }
+    std::uint32_t index[W];
+    for (int lane = 0; lane < W; ++lane) index[lane] = std::uint32_t(first) + std::uint32_t(lane);
+    const GatheredRays<L> gathered(rays, index, count);
+    if (gathered.one_octant()) {
+      trace_chunk(gathered, index, count);
+      std::copy_n(lane_answers, count, answers.begin() + std::ptrdiff_t(first));
+    } else {
+      ++mixed_chunks;
+      mixed.add(rays, first, std::size_t(count));
+    }
+  }
+
+  const std::span<const std::uint32_t> sorted = mixed.sort();
   for (std::size_t octant = 0; octant < 8; ++octant)
-    for (std::uint32_t first = order.runs()[octant]; first < order.runs()[octant + 1];
-         first += L::kWidth) {
-      const std::span<const std::uint32_t> index = sorted.subspan(first).first(
-          std::min<std::size_t>(L::kWidth, order.runs()[octant + 1] - first));
-      LaneTriage triage = chunk.set_up(rays, index, bounds);
-      std::uint32_t lanes = triage.packet;
-      while (lanes != 0) {
-        const std::uint32_t group = chunk.lanes_like(lanes, std::countr_zero(lanes));
-        lanes &= ~group;
-        if (std::popcount(group) >= kMinPacketLanes<L>)
-          trace_packet(chunk, group, lane_answers);
-        else
-          triage.scalar |= group;
-      }
-      for (std::size_t lane = 0; lane < index.size(); ++lane) {
-        const std::uint32_t ray = index[lane];
-        if ((triage.scalar >> lane) & 1u)
-          answers[ray] = trace_single(rays[ray]);
-        else
-          answers[ray] = (triage.packet >> lane) & 1u ? lane_answers[lane] : miss;
-      }
+    for (std::uint32_t first = mixed.runs()[octant]; first < mixed.runs()[octant + 1]; first += W) {
+      const int count = int(std::min<std::uint32_t>(W, mixed.runs()[octant + 1] - first));
+      const std::uint32_t* index = sorted.data() + first;
+      trace_chunk(GatheredRays<L>(rays, index, count), index, count);
+      for (int lane = 0; lane < count; ++lane) answers[index[lane]] = lane_answers[lane];
     }
 }
 
@@ -492,7 +556,7 @@ void intersect_packets(const Nodes& nodes, const BBox& bounds, const Triangles& 
                        std::span<const Ray> rays, std::span<Hit> hits) {
   trace_in_packets<L>(
       rays, hits, bounds, Hit{},
-      [&](const PacketRays<L>& chunk, std::uint32_t lanes, Hit* out) {
+      [&](const PacketRays<L>& chunk, LaneBits lanes, Hit* out) {
         trace_nearest<L>(nodes, triangles, chunk, lanes, out);
       },
       [&](const Ray& ray) { return intersect_triangles(nodes, bounds, triangles, ray); });
@@ -504,7 +568,7 @@ void occluded_packets(const Nodes& nodes, const BBox& bounds, const Triangles& t
                       std::span<const Ray> rays, std::span<std::uint8_t> occluded) {
   trace_in_packets<L>(
       rays, occluded, bounds, std::uint8_t{0},
-      [&](const PacketRays<L>& chunk, std::uint32_t lanes, std::uint8_t* out) {
+      [&](const PacketRays<L>& chunk, LaneBits lanes, std::uint8_t* out) {
         trace_any<L>(nodes, triangles, chunk, lanes, out);
       },
       [&](const Ray& ray) {
