@@ -75,6 +75,9 @@ target_link_libraries(bihrt PUBLIC Threads::Threads TBB::tbb
 # if a*b - c*d is rounded the same way on both triangles of an edge; a fused multiply-add
 # breaks that symmetry and lets rays slip through shared edges. Hence no contraction, anywhere.
 target_compile_options(bihrt PUBLIC -ffp-contract=off)
+# Nothing reads errno after a math call; without it std::sqrt is one instruction instead of a
+# branch to the library for negative inputs (every camera ray and normal is normalised).
+target_compile_options(bihrt PUBLIC -fno-math-errno)
 set_target_properties(bihrt PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 if(BIHRT_WITH_EMBREE)
