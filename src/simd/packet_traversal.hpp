@@ -121,6 +121,8 @@ struct PacketRays {
   LaneBits downward_lanes[3];  ///< per axis, the lanes whose direction runs down it
   LaneBits shear_lanes[3];     ///< per axis k, the lanes whose shear maps k to z
 
+  /// Sets the lanes up for `rays` and the tree's box `bounds`, and says which lanes go how.
+  /// Where no lane may join a packet, the per-lane constants stay unset.
   LaneTriage set_up(const GatheredRays<L>& rays, const BBox& bounds) {
     const LaneBits present = rays.present;
     const F infinity = L::broadcast(kInfinity), zero = L::broadcast(0.0f);
@@ -156,14 +158,6 @@ struct PacketRays {
       return L::select(onto_x, if_x, L::select(onto_y, if_y, if_z));
     };
     const F d_z = by_axis(d[0], d[1], d[2]);
-    const F d_x = by_axis(d[1], d[2], d[0]);
-    const F d_y = by_axis(d[2], d[0], d[1]);
-    L::store(shear[0], L::div(d_x, d_z));
-    L::store(shear[1], L::div(d_y, d_z));
-    L::store(shear[2], by_axis(inv[0], inv[1], inv[2]));  // 1 / d_z, already divided
-    shear_lanes[0] = L::bits(onto_x);
-    shear_lanes[1] = L::bits(onto_y);
-    shear_lanes[2] = L::bits(onto_z);
     const M valid = L::mask_and(finite_direction, L::not_equal(d_z, zero));
 
     // clip_to_box against the tree's box.
@@ -176,10 +170,18 @@ struct PacketRays {
     }
     near = widen_down<L>(near);
     far = widen_up<L>(far);
-    L::store(tnear, near);
-    L::store(tfar, far);
     triage.packet =
         present & ~triage.scalar & L::bits(L::mask_and(valid, L::less_equal(near, far)));
+    // A chunk that misses the tree (background) needs nothing more: no packet will read it.
+    if (triage.packet == 0) return triage;
+    L::store(tnear, near);
+    L::store(tfar, far);
+    L::store(shear[0], L::div(by_axis(d[1], d[2], d[0]), d_z));
+    L::store(shear[1], L::div(by_axis(d[2], d[0], d[1]), d_z));
+    L::store(shear[2], by_axis(inv[0], inv[1], inv[2]));  // 1 / d_z, already divided
+    shear_lanes[0] = L::bits(onto_x);
+    shear_lanes[1] = L::bits(onto_y);
+    shear_lanes[2] = L::bits(onto_z);
     return triage;
   }
 
