@@ -4,8 +4,9 @@
 // occluded_batch() exactly what occluded() does. The packet kernels are selected by
 // active_isa(); this is their guard on the ray sets where packets go wrong: coherent camera
 // tiles, rays of one packet pointing different ways, packets with inactive lanes (an empty
-// interval, a zero direction), batch sizes that leave a partial packet, finite intervals, and
-// for the keyframe-pair trees one packet whose rays carry different times.
+// interval, a zero direction), batch sizes that leave a partial packet, batches whose chunks are
+// partly coherent and partly mixed, finite intervals, and for the keyframe-pair trees one
+// packet whose rays carry different times.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -87,11 +88,27 @@ std::vector<Ray> partly_inactive(std::vector<Ray> rays) {
   return rays;
 }
 
+/// Runs of 16 coherent camera rays and 16 rays of mixed directions, alternating: one batch
+/// answers some of its chunks in place and sorts the others by octant.
+std::vector<Ray> coherent_and_mixed(const Animation& animation, float time) {
+  const std::vector<Ray> coherent = camera_tiles(animation, time);
+  const std::vector<Ray> mixed = mixed_directions(animation, 9);
+  std::vector<Ray> rays;
+  for (std::size_t i = 0; i + 16 <= std::min(coherent.size(), mixed.size()); i += 16) {
+    rays.insert(rays.end(), coherent.begin() + std::ptrdiff_t(i),
+                coherent.begin() + std::ptrdiff_t(i + 16));
+    rays.insert(rays.end(), mixed.begin() + std::ptrdiff_t(i),
+                mixed.begin() + std::ptrdiff_t(i + 16));
+  }
+  return rays;
+}
+
 std::vector<RaySet> ray_sets(const Animation& animation, float time) {
   std::vector<RaySet> sets;
   sets.push_back({"camera tiles", camera_tiles(animation, time), 256});
   sets.push_back({"test rays", test::make_test_rays(animation, time, 1500, 5), 64});
   sets.push_back({"mixed directions", mixed_directions(animation, 8), 16});
+  sets.push_back({"coherent and mixed chunks", coherent_and_mixed(animation, time), 96});
   sets.push_back(
       {"partly inactive", partly_inactive(test::make_test_rays(animation, time, 700, 6)), 32});
   for (const std::size_t odd : {1u, 7u, 17u, 37u})
