@@ -6,6 +6,7 @@
 #include <cassert>
 
 #include "bihrt/bih/traversal.hpp"
+#include "cut_choice.hpp"
 #include "slot_block.hpp"
 
 namespace bihrt {
@@ -14,37 +15,8 @@ namespace {
 
 /// The top levels, 2^kParallelDepth subtrees, are passed over as parallel tasks.
 constexpr std::uint32_t kParallelDepth = 5;
+using detail::Cut;
 using detail::kBlockSlots;
-
-/// One cut above a node: along `axis`, everything at or above (`below` true) or at or below
-/// `plane`, which is `overhang` of the region's extent from the region's side.
-struct Cut {
-  int axis;
-  bool below;
-  float plane;
-  float overhang;
-};
-
-/// The cuts above a node with triangles within `box` and region `region`: every side that
-/// overhangs by more than the configured fraction, widest first, at most `limit` of them.
-std::uint32_t choose_cuts(const BBox& region, const BBox& box, const EmptySpaceCutConfig& config,
-                          std::uint32_t limit, Cut (&cuts)[6]) {
-  std::uint32_t count = 0;
-  for (int axis = 0; axis < 3; ++axis) {
-    const float extent = region.max[axis] - region.min[axis];
-    const float least = config.min_overhang * extent;
-    const float below = box.min[axis] - region.min[axis];
-    const float above = region.max[axis] - box.max[axis];
-    // Overhangs compared in units of this axis's extent, without dividing by it.
-    if (below > least) cuts[count++] = {axis, true, box.min[axis], below / extent};
-    if (above > least) cuts[count++] = {axis, false, box.max[axis], above / extent};
-  }
-  // Insertion sort: rarely more than two.
-  for (std::uint32_t i = 1; i < count; ++i)
-    for (std::uint32_t j = i; j > 0 && cuts[j].overhang > cuts[j - 1].overhang; --j)
-      std::swap(cuts[j], cuts[j - 1]);
-  return std::min(count, limit);
-}
 
 /// The box of the triangle in a leaf slot, from the triangles in slot order.
 struct TriangleBox {
@@ -144,25 +116,11 @@ class CutPass {
       gather(index, uncut_depth, below);
     }
     const NodeFacts& facts = facts_[index];
-    if (facts.triangles < min_triangles()) return 0;
     Cut cuts[6];
-    const std::uint32_t count =
-        choose_cuts(region, facts.box, config_, cut_limit(facts, depth), cuts);
-    for (std::uint32_t i = 0; i < count; ++i) {
-      const Cut& cut = cuts[i];
-      const std::uint32_t pair = block.claim_pair(slots_);
-      if (cut.below) {
-        out()[slot] = BihNode::cut_below(cut.axis, pair, cut.plane);
-        out()[pair] = BihNode::leaf(0, 0);
-        slot = pair + 1;
-        region.min[cut.axis] = cut.plane;
-      } else {
-        out()[slot] = BihNode::cut_above(cut.axis, pair, cut.plane);
-        out()[pair + 1] = BihNode::leaf(0, 0);
-        slot = pair;
-        region.max[cut.axis] = cut.plane;
-      }
-    }
+    const std::uint32_t count = detail::choose_cuts(region, facts.box, facts.triangles, config_,
+                                                    cut_limit(facts, depth), cuts);
+    for (std::uint32_t i = 0; i < count; ++i)
+      slot = detail::write_cut(cuts[i], slot, block.claim_pair(slots_), out(), region);
     depth += count;
     return 2 * count;
   }
@@ -215,7 +173,7 @@ class CutPass {
     return index;
   }
 
-  std::uint32_t min_triangles() const { return std::max(config_.min_triangles, 1u); }
+  std::uint32_t min_triangles() const { return detail::min_cut_triangles(config_); }
 
   /// Cuts deepen every leaf below them, and the traversal stack holds one entry per level (a
   /// ray with a NaN origin would push the empty side too), so no leaf may end up deeper than
