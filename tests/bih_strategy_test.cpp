@@ -205,9 +205,7 @@ TEST(BihStrategies, EagerAndLazyGiveIdenticalHits) {
 TEST(BihStrategies, LazyBuildsOnlyWhatRaysReach) {
   const Animation soup = test::make_triangle_soup(4000, 1, 0.0f, 2);
   LazyStrategy lazy(soup, {});
-  BihConfig uncut;  // the lazy tree expands to eager's before its empty-space cuts
-  uncut.cuts.max_cuts_per_node = 0;
-  EagerStrategy eager(soup, uncut);
+  EagerStrategy eager(soup, {});  // the lazy tree expands to eager's, cuts included
   lazy.prepare(0.0f);
   eager.prepare(0.0f);
   EXPECT_EQ(lazy.frame_counters().nodes_built, 0u);
@@ -229,29 +227,45 @@ std::uint32_t subtree_size(const BihTree& tree, std::uint32_t index) {
              : subtree_size(tree, node.left_child()) + subtree_size(tree, node.right_child());
 }
 
-/// Nodes of `tree` over more than `threshold` triangles.
+/// Nodes of `tree` over more than `threshold` triangles, each cut above one counted with its
+/// empty leaf (the lazy tree builds the two with the node).
 std::size_t nodes_larger_than(const BihTree& tree, std::uint32_t index, std::uint32_t threshold) {
   const BihNode& node = tree.node(index);
   if (node.is_leaf() || subtree_size(tree, index) <= threshold) return 0;
+  if (node.is_cut()) return 2 + nodes_larger_than(tree, node.kept_child(), threshold);
   return 1 + nodes_larger_than(tree, node.left_child(), threshold) +
          nodes_larger_than(tree, node.right_child(), threshold);
 }
 
 TEST(BihStrategies, LazyBuildsTheTopOfItsTreeBeforeTheRays) {
-  // prepare() builds exactly the nodes of more than parallel_threshold triangles (the lazy tree
-  // is eager's, node for node, so eager's tree says which those are), and no leaf.
+  // prepare() builds exactly the nodes of more than parallel_threshold triangles with their
+  // cuts (the lazy tree is eager's, node for node, so eager's tree says which those are), and
+  // no leaf.
   const Animation soup = test::make_triangle_soup(6000, 1, 0.0f, 5);
+  for (std::uint32_t max_cuts : {0u, 3u}) {
+    BihConfig config;
+    config.parallel_threshold = 1000;
+    config.cuts.max_cuts_per_node = max_cuts;
+    LazyStrategy lazy(soup, config);
+    lazy.prepare(0.0f);
+    EagerStrategy eager(soup, config);
+    eager.prepare(0.0f);
+    const std::size_t large = nodes_larger_than(eager.tree(), 0, config.parallel_threshold);
+    EXPECT_GE(large, 7u);  // the root and at least two levels below it
+    EXPECT_EQ(lazy.frame_counters().nodes_built, large);
+    EXPECT_EQ(lazy.frame_counters().prims_in_leaves, 0u);
+  }
+}
+
+TEST(BihStrategies, HeavilyCutTreesMatchBruteForce) {
+  // Cuts on every side the rule allows, above nodes down to one triangle: the lazy tree makes
+  // them as rays arrive, the others after their builds.
   BihConfig config;
-  config.parallel_threshold = 1000;
-  LazyStrategy lazy(soup, config);
-  lazy.prepare(0.0f);
-  config.cuts.max_cuts_per_node = 0;  // eager's tree as lazy's, before the cuts
-  EagerStrategy eager(soup, config);
-  eager.prepare(0.0f);
-  const std::size_t large = nodes_larger_than(eager.tree(), 0, config.parallel_threshold);
-  EXPECT_GE(large, 7u);  // the root and at least two levels below it
-  EXPECT_EQ(lazy.frame_counters().nodes_built, large);
-  EXPECT_EQ(lazy.frame_counters().prims_in_leaves, 0u);
+  config.cuts = {0.05f, 6, 1};
+  const Animation soup = test::make_triangle_soup(3000, 3, 0.3f, 41);
+  expect_all_strategies_match(soup, {0.0f, 0.7f, 2.0f}, 2000, config);
+  const Animation sphere = test::make_sphere(24, 32, 1.0f, 3);
+  expect_all_strategies_match(sphere, {0.0f, 1.5f}, 2000, config);
 }
 
 TEST(BihStrategies, PrecomputedAtLocalTimeEqualsEagerOnTheBlendedMesh) {

@@ -62,9 +62,17 @@ std::string describe(const LazyBih& tree) {
 
 /// Builds the frame at `time` in all three ways and expects one tree; also checks that the
 /// eager leaves hold the vertices of the triangles they name. The builds are compared before
-/// the empty-space cuts that eager adds (lazy has none; empty_space_cuts_test.cpp checks them).
+/// the empty-space cuts (the general build has none), then eager's tree and lazy's with their
+/// cuts, cut for cut (empty_space_cuts_test.cpp checks the cuts against their rule).
 void expect_one_tree(const Animation& animation, float time, BihConfig config = {}) {
   SCOPED_TRACE("time " + std::to_string(time));
+  {
+    EagerStrategy eager(animation, config);
+    eager.prepare(time);
+    LazyStrategy lazy(animation, config);
+    lazy.prepare(time);
+    EXPECT_EQ(describe(eager.tree()), describe(lazy.tree()));
+  }
   config.cuts.max_cuts_per_node = 0;
   EagerStrategy eager(animation, config);
   eager.prepare(time);

@@ -394,8 +394,8 @@ TEST(CliStats, JsonDescribesATreeOfEveryBihStrategy) {
     if (name == "eager" || name == "lazy" || name == "refit") {
       EXPECT_GT(s.at("prepare_ms").get<double>(), 0.0);
     }
-    // Every built tree but lazy's gets empty-space cuts on the doll.
-    EXPECT_EQ(s.at("cuts").get<std::size_t>() > 0, name != "lazy");
+    // Every built tree gets empty-space cuts on the doll.
+    EXPECT_GT(s.at("cuts").get<std::size_t>(), 0u);
     std::size_t histogram_leaves = 0;
     for (const auto& count : s.at("leaf_size_histogram"))
       histogram_leaves += count.get<std::size_t>();
@@ -404,15 +404,20 @@ TEST(CliStats, JsonDescribesATreeOfEveryBihStrategy) {
     EXPECT_EQ(s.at("triangles").get<std::size_t>(), doll().triangle_count());
     stats[name] = s;
   }
-  // The lazy tree, once fully expanded, is the eager tree before its empty-space cuts, which
-  // lower its cost.
+  // The lazy tree, once fully expanded, is the eager tree, cuts included, and without cuts
+  // (--max-cuts 0) the eager tree without them, which costs more.
+  for (const char* key : {"nodes", "cuts", "max_depth"})
+    EXPECT_EQ(stats["eager"].at(key), stats["lazy"].at(key)) << key;
+  EXPECT_DOUBLE_EQ(stats["eager"].at("sah_cost").get<double>(),
+                   stats["lazy"].at("sah_cost").get<double>());
   const nlohmann::json uncut = stats_json(dir, "builtin:doll", "eager", "2.5", "0");
+  const nlohmann::json lazy_uncut = stats_json(dir, "builtin:doll", "lazy", "2.5", "0");
   EXPECT_EQ(uncut.at("cuts"), 0);
-  EXPECT_EQ(uncut.at("nodes"), stats["lazy"].at("nodes"));
-  EXPECT_EQ(uncut.at("max_depth"), stats["lazy"].at("max_depth"));
-  EXPECT_DOUBLE_EQ(uncut.at("sah_cost").get<double>(), stats["lazy"].at("sah_cost").get<double>());
-  EXPECT_LT(stats["eager"].at("sah_cost").get<double>(),
-            0.8 * stats["lazy"].at("sah_cost").get<double>());
+  EXPECT_EQ(uncut.at("nodes"), lazy_uncut.at("nodes"));
+  EXPECT_EQ(uncut.at("max_depth"), lazy_uncut.at("max_depth"));
+  EXPECT_DOUBLE_EQ(uncut.at("sah_cost").get<double>(), lazy_uncut.at("sah_cost").get<double>());
+  EXPECT_LT(stats["lazy"].at("sah_cost").get<double>(),
+            0.8 * lazy_uncut.at("sah_cost").get<double>());
   // Each keyframe-pair tree is built once: only they report setup time.
   EXPECT_GT(stats["precomputed"].at("setup_ms").get<double>(), 0.0);
   EXPECT_EQ(stats["eager"].at("setup_ms").get<double>(), 0.0);

@@ -1,7 +1,8 @@
 // Empty-space cuts (empty_space_cuts.hpp), checked on their own terms: the cut tree is a valid
 // BIH with the built tree's leaves, every cut is one the rule asks for and none it asks for is
 // missing, traversal never enters a cut's empty side, and a cut tree returns exactly the hits
-// of the same tree without cuts (t, triangle, u, v bit for bit).
+// of the same tree without cuts (t, triangle, u, v bit for bit). The lazy tree, which cuts each
+// node as it builds it, is held to the same rule and to the eager step's cuts.
 #include <gtest/gtest.h>
 
 #include <bit>
@@ -58,9 +59,10 @@ Animation make_diagonal_strip(std::uint32_t count, std::uint32_t copies = 1) {
 /// the leaf slots: every cut is tight and asked for, every side the rule asks to cut is cut
 /// (unless the node had its most cuts), the ordinary nodes' planes bound their children's
 /// triangles exactly, and cuts' empty sides are empty leaves.
+template <class Tree>
 class CutChecker {
  public:
-  CutChecker(const BihTree& tree, std::span<const TriangleVertices> slots,
+  CutChecker(const Tree& tree, std::span<const TriangleVertices> slots,
              const EmptySpaceCutConfig& config)
       : tree_(tree), slots_(slots), config_(config) {}
 
@@ -146,7 +148,7 @@ class CutChecker {
     }
   }
 
-  const BihTree& tree_;
+  const Tree& tree_;
   std::span<const TriangleVertices> slots_;
   const EmptySpaceCutConfig& config_;
 };
@@ -155,16 +157,37 @@ class CutChecker {
 std::size_t expect_valid_cut_tree(const EagerStrategy& eager, const EmptySpaceCutConfig& config) {
   const BihTree& tree = eager.tree();
   CutChecker checker(tree, eager.leaf_triangles(), config);
-  const CutChecker::Subtree all = checker.check(0, tree.bounds);
+  const auto all = checker.check(0, tree.bounds);
   EXPECT_EQ(all.triangles, tree.prim_ids.size());
   EXPECT_EQ(checker.leaf_slots, tree.prim_ids.size());
   EXPECT_EQ(all.box, tree.bounds);
   return checker.cuts;
 }
 
+/// As above, for the whole lazy tree of `animation` at `time`, its leaves' triangles blended
+/// here rather than taken from what the tree copied.
+std::size_t expect_valid_cut_tree(const LazyStrategy& lazy, const Animation& animation, float time,
+                                  const EmptySpaceCutConfig& config) {
+  const LazyBih& tree = lazy.tree();
+  tree.build_all();
+  std::vector<Vec3> positions(animation.vertex_count());
+  animation.blend_positions(time, positions);
+  std::vector<TriangleVertices> slots;
+  for (std::uint32_t prim : tree.prim_ids()) {
+    const Face& f = animation.faces()[prim];
+    slots.push_back({positions[f[0]], positions[f[1]], positions[f[2]]});
+  }
+  CutChecker checker(tree, slots, config);
+  const auto all = checker.check(0, tree.bounds());
+  EXPECT_EQ(all.triangles, tree.prim_ids().size());
+  EXPECT_EQ(checker.leaf_slots, tree.prim_ids().size());
+  return checker.cuts;
+}
+
 /// The leaves' ranges and the nodes' planes in tree order, with or without the cuts, whatever
 /// slots the nodes sit in.
-void describe(const BihTree& tree, std::uint32_t index, bool cuts, std::string& out) {
+template <class Tree>
+void describe(const Tree& tree, std::uint32_t index, bool cuts, std::string& out) {
   for (; tree.node(index).is_cut(); index = tree.node(index).kept_child()) {
     const BihNode& cut = tree.node(index);
     if (cuts)
@@ -189,13 +212,15 @@ void describe(const BihTree& tree, std::uint32_t index, bool cuts, std::string& 
   out += ")";
 }
 
-std::string describe_without_cuts(const BihTree& tree) {
+template <class Tree>
+std::string describe_without_cuts(const Tree& tree) {
   std::string out;
   describe(tree, 0, false, out);
   return out;
 }
 
-std::string describe_with_cuts(const BihTree& tree) {
+template <class Tree>
+std::string describe_with_cuts(const Tree& tree) {
   std::string out;
   describe(tree, 0, true, out);
   return out;
@@ -264,6 +289,38 @@ TEST(EmptySpaceCuts, TheBuildsFactsGiveTheCutsOfTheirOwnPass) {
       EXPECT_EQ(describe_with_cuts(tree), describe_with_cuts(cut.tree()));
       EXPECT_EQ(tree.node_count, cut.tree().node_count);
     }
+}
+
+TEST(EmptySpaceCuts, TheLazyTreeMakesEagersCutsAsItBuilds) {
+  // Cut node by node as it is built, the lazy tree follows the rule and makes the eager step's
+  // cuts, cut for cut; without them it is the tree it was (--max-cuts 0).
+  const Animation soup = test::make_triangle_soup(6000, 2, 0.2f, 17);
+  const Animation strip = make_diagonal_strip(3000);
+  const Animation duplicates = make_diagonal_strip(500, 9);
+  const auto doll = make_builtin_animation("doll");
+  ASSERT_TRUE(doll);
+  for (const Animation* animation : {&soup, &strip, &duplicates, &*doll}) {
+    for (const EmptySpaceCutConfig& cuts : {EmptySpaceCutConfig{}, EmptySpaceCutConfig{0.1f, 1, 2},
+                                            EmptySpaceCutConfig{0.5f, 6, 1}}) {
+      SCOPED_TRACE("max cuts " + std::to_string(cuts.max_cuts_per_node));
+      BihConfig config;
+      config.cuts = cuts;
+      config.parallel_threshold = 500;  // cuts above the nodes built by prepare() too
+      const float time = 0.5f * animation->duration();
+      LazyStrategy lazy(*animation, config);
+      lazy.prepare(time);
+      EagerStrategy eager(*animation, config);
+      eager.prepare(time);
+      LazyStrategy uncut(*animation, without_cuts());
+      uncut.prepare(time);
+      EXPECT_GT(expect_valid_cut_tree(lazy, *animation, time, cuts), 0u);
+      EXPECT_EQ(describe_with_cuts(lazy.tree()), describe_with_cuts(eager.tree()));
+      EXPECT_EQ(lazy.frame_counters().nodes_built, eager.tree().node_count);
+      EXPECT_EQ(describe_without_cuts(lazy.tree()), describe_without_cuts(uncut.tree()));
+      EXPECT_EQ(compute_tree_stats(lazy.tree(), lazy.tree().bounds()).sah_cost,
+                compute_tree_stats(eager.tree(), eager.tree().bounds).sah_cost);
+    }
+  }
 }
 
 TEST(EmptySpaceCuts, CuttingACutTreeAgainChangesNothing) {
@@ -370,7 +427,7 @@ TEST(EmptySpaceCuts, CutTreesGiveTheHitsOfUncutOnes) {
   const auto hand = make_builtin_animation("hand");
   ASSERT_TRUE(hand);
   for (const Animation* animation : {&soup, &strip, &*hand}) {
-    for (std::string_view name : {"eager", "refit", "precomputed", "precomputed-sah"}) {
+    for (std::string_view name : {"eager", "refit", "lazy", "precomputed", "precomputed-sah"}) {
       SCOPED_TRACE(std::string(name));
       auto cut = make_strategy(name, *animation, {});
       auto uncut = make_strategy(name, *animation, without_cuts());

@@ -38,9 +38,7 @@ TEST(LazyThreads, ThreadsStartedTogetherOnFreshTreesSeeTheEagerHits) {
   // Several levels of nodes over the threshold: prepare() builds the top of the tree in TBB tasks.
   config.parallel_threshold = 700;
   ASSERT_GT(soup.triangle_count(), 4 * config.parallel_threshold);
-  BihConfig uncut = config;  // the lazy tree expands to eager's before its empty-space cuts
-  uncut.cuts.max_cuts_per_node = 0;
-  EagerStrategy eager(soup, uncut);
+  EagerStrategy eager(soup, config);  // the lazy tree expands to eager's, cuts included
   LazyStrategy lazy(soup, config);
   for (int trial = 0; trial < kTrials; ++trial) {
     const float time = 3.0f * float(trial) / float(kTrials);

@@ -1,22 +1,40 @@
 #include "bihrt/bih/lazy_bih.hpp"
 
 #include <tbb/parallel_invoke.h>
+#include <cassert>
 #include <thread>
 
+#include "cut_choice.hpp"
+
 namespace bihrt {
+
+namespace {
+
+/// Slots for the cuts of a tree over n triangles: every inner node (at most n - 1) and every
+/// leaf big enough to be cut (at most n / min_cut_triangles) may get config.max_cuts_per_node
+/// of them, two slots each.
+std::size_t max_cut_slots(std::size_t n, const EmptySpaceCutConfig& config) {
+  return std::size_t(2) * config.max_cuts_per_node * (n + n / detail::min_cut_triangles(config));
+}
+
+}  // namespace
 
 void LazyBih::reset(std::span<PrimRef> refs, const BBox& bounds, const GlobalGrid& grid,
                     const BihConfig& config, LazyLeafFill leaf_fill) {
   refs_ = refs;
   config_ = config;
   leaf_fill_ = leaf_fill;
-  const std::size_t capacity = std::max<std::size_t>(1, 2 * refs.size());
+  // The nodes proper: every inner node has two non-empty children, so at most 2n - 1 of them.
+  const std::size_t node_slots = std::max<std::size_t>(1, 2 * refs.size());
+  const std::size_t capacity = node_slots + max_cut_slots(refs.size(), config.cuts);
+  assert(capacity <= BihNode::kMaxIndex);
   if (state_capacity_ < capacity) {
     states_ = std::make_unique<std::atomic<std::uint8_t>[]>(capacity);
     state_capacity_ = capacity;
   }
   nodes_.resize(capacity);
-  tasks_.resize(capacity);
+  tasks_.resize(node_slots);
+  first_cut_slot_ = std::uint32_t(node_slots);
   prim_ids_.resize(refs.size());
   bounds_ = bounds;
   // The refs come with their keys, as with their boxes; sorting waits for the rays.
@@ -25,6 +43,7 @@ void LazyBih::reset(std::span<PrimRef> refs, const BBox& bounds, const GlobalGri
   states_[0].store(kUnbuilt, std::memory_order_relaxed);
   node_count_.store(1, std::memory_order_relaxed);
   leaf_tally_.store(0, std::memory_order_relaxed);
+  cut_slots_.store(first_cut_slot_, std::memory_order_relaxed);
   if (refs.size() > config.parallel_threshold) build_top(0);
 }
 
@@ -33,7 +52,10 @@ void LazyBih::reset(std::span<PrimRef> refs, const BBox& bounds, const GlobalGri
 // of each large node are partitioned by two cores at once.
 void LazyBih::build_top(std::uint32_t index) const {
   build_node(index);
-  const BihNode& built = nodes_[index];
+  // Past the node's cuts, made with it, to the node itself.
+  std::uint32_t built_index = index;
+  while (nodes_[built_index].is_cut()) built_index = nodes_[built_index].kept_child();
+  const BihNode& built = nodes_[built_index];
   if (built.is_leaf()) return;
   const auto build_if_large = [this](std::uint32_t child) {
     if (tasks_[child].size() > config_.parallel_threshold) build_top(child);
@@ -50,13 +72,30 @@ void LazyBih::build_node(std::uint32_t index) const {
     while (state.load(std::memory_order_acquire) != kBuilt) std::this_thread::yield();
     return;
   }
-  const NodeTask task = tasks_[index];
+  assert(index < first_cut_slot_ && "a cut's slots are built with the node below it");
+  NodeTask task = tasks_[index];
+  // The cuts first, at `index`, narrowing the region the node and its children see, as the
+  // eager step's top-down pass does; the node goes where the chain ends.
+  std::uint32_t slot = index;
+  detail::Cut cuts[6];
+  const std::uint32_t cut_count = detail::choose_cuts(task.region, task.box, task.size(),
+                                                      config_.cuts, cut_limit(task.depth), cuts);
+  if (cut_count > 0) {
+    std::uint32_t pair = cut_slots_.fetch_add(2 * cut_count, std::memory_order_relaxed);
+    assert(pair + 2 * cut_count <= nodes_.size());
+    for (std::uint32_t i = 0; i < cut_count; ++i, pair += 2) {
+      states_[pair].store(kBuilt, std::memory_order_relaxed);
+      states_[pair + 1].store(kBuilt, std::memory_order_relaxed);
+      slot = detail::write_cut(cuts[i], slot, pair, nodes_.data(), task.region);
+    }
+    task.depth += cut_count;
+  }
   const NodeSplit split = split_node(refs_, task, config_, grid_);
   if (split.is_leaf) {
     for (std::uint32_t i = task.begin; i < task.end; ++i) prim_ids_[i] = refs_[i].prim;
     if (leaf_fill_.function)
       leaf_fill_.function(leaf_fill_.context, prim_ids_, task.begin, task.size());
-    nodes_[index] = BihNode::leaf(task.begin, task.size());
+    nodes_[slot] = BihNode::leaf(task.begin, task.size());
     leaf_tally_.fetch_add((std::uint64_t(1) << 32) | task.size(), std::memory_order_relaxed);
   } else {
     const std::uint32_t left = node_count_.fetch_add(2, std::memory_order_relaxed);
@@ -64,9 +103,22 @@ void LazyBih::build_node(std::uint32_t index) const {
     tasks_[left + 1] = split.right;
     states_[left].store(kUnbuilt, std::memory_order_relaxed);
     states_[left + 1].store(kUnbuilt, std::memory_order_relaxed);
-    nodes_[index] = BihNode::inner(split.axis, left, split.clip_left, split.clip_right);
+    nodes_[slot] = BihNode::inner(split.axis, left, split.clip_left, split.clip_right);
   }
   state.store(kBuilt, std::memory_order_release);
+}
+
+// The eager step limits a node's cuts by the height of the tree below it, so that no leaf ends
+// up deeper than the traversal stack; a lazy node is cut before anything below it exists.
+// Instead the depth at which the lazy tree stops splitting (max_depth, within the stack) counts
+// the cuts, and cuts never push a node there themselves. The two trees differ only where one
+// of the limits binds: lazy's on a path that reaches max_depth with its cuts (fairy's deepest
+// leaf, cuts included, is at depth 42), eager's above a subtree built by partitioning, whose
+// height it takes to be as large as its size and max_depth allow (fairy at T = 3: one node of
+// 174K, at depth 18, that lazy cuts and eager does not).
+std::uint32_t LazyBih::cut_limit(std::uint32_t depth) const {
+  const std::uint32_t room = depth + 1 < config_.max_depth ? config_.max_depth - depth - 1 : 0;
+  return std::min(config_.cuts.max_cuts_per_node, room);
 }
 
 void LazyBih::build_all() const {

@@ -16,23 +16,24 @@ NodeSplit leaf() {
 }
 
 /// Partitions refs[task.begin, task.end) by `goes_left(ref)` and gathers what the children
-/// need: clip planes and key bounds. The axis is a template parameter so that the loop, the hot
-/// spot of a lazy frame, reads its floats at fixed offsets. A result with is_leaf set means
-/// every ref went to one side (and the range is unchanged).
+/// need: their boxes (whose sides on the axis are the clip planes) and key bounds. The axis is a
+/// template parameter so that the loop, the hot spot of a lazy frame, reads its floats at fixed
+/// offsets. A result with is_leaf set means every ref went to one side (and the range is
+/// unchanged).
 template <int kAxis, class GoesLeft>
 NodeSplit partition_on_axis(std::span<PrimRef> refs, const NodeTask& task, GoesLeft goes_left) {
-  float clip_left = -kInfinity, clip_right = kInfinity;
+  BBox left_box, right_box;
   std::uint32_t left_or = 0, left_and = ~0u, right_or = 0, right_and = ~0u;
   PrimRef* i = refs.data() + task.begin;
   PrimRef* j = refs.data() + task.end;
   for (;;) {
     while (i < j && goes_left(*i)) {
-      clip_left = std::max(clip_left, i->hi.template get<kAxis>());
+      left_box.extend(BBox{i->lo, i->hi});
       left_or |= i->key, left_and &= i->key;
       ++i;
     }
     while (i < j && !goes_left(*(j - 1))) {
-      clip_right = std::min(clip_right, (j - 1)->lo.template get<kAxis>());
+      right_box.extend(BBox{(j - 1)->lo, (j - 1)->hi});
       right_or |= (j - 1)->key, right_and &= (j - 1)->key;
       --j;
     }
@@ -44,12 +45,12 @@ NodeSplit partition_on_axis(std::span<PrimRef> refs, const NodeTask& task, GoesL
   if (middle == task.begin || middle == task.end) return split;
   split.is_leaf = false;
   split.axis = kAxis;
-  split.clip_left = clip_left;
-  split.clip_right = clip_right;
-  split.left = {task.begin, middle, left_or, left_and, task.region, task.depth + 1};
-  split.right = {middle, task.end, right_or, right_and, task.region, task.depth + 1};
-  split.left.region.max[kAxis] = std::min(split.left.region.max[kAxis], clip_left);
-  split.right.region.min[kAxis] = std::max(split.right.region.min[kAxis], clip_right);
+  split.clip_left = left_box.max.get<kAxis>();
+  split.clip_right = right_box.min.get<kAxis>();
+  split.left = {task.begin, middle, left_or, left_and, task.region, task.depth + 1, left_box};
+  split.right = {middle, task.end, right_or, right_and, task.region, task.depth + 1, right_box};
+  split.left.region.max[kAxis] = std::min(split.left.region.max[kAxis], split.clip_left);
+  split.right.region.min[kAxis] = std::max(split.right.region.min[kAxis], split.clip_right);
   return split;
 }
 
@@ -165,7 +166,11 @@ NodeSplit split_sah(std::span<PrimRef> refs, const NodeTask& task, const BihConf
 NodeTask root_task(std::span<const PrimRef> refs, const BBox& bounds) {
   NodeTask task;
   task.end = static_cast<std::uint32_t>(refs.size());
-  for (const PrimRef& r : refs) task.key_or |= r.key, task.key_and &= r.key;
+  for (const PrimRef& r : refs) {
+    task.key_or |= r.key, task.key_and &= r.key;
+    // Not `bounds`, which may hold vertices no triangle uses.
+    task.box.extend(BBox{r.lo, r.hi});
+  }
   task.region = bounds;
   return task;
 }

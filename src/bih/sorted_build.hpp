@@ -173,7 +173,7 @@ class SortedBuild {
       cell_refs_[i] = source_.ref(index_of(sorted_[i]));
       box.extend(cell_refs_[i].lo).extend(cell_refs_[i].hi);
     }
-    const NodeTask task{begin, end, key(begin), key(begin), tree_.bounds, depth};
+    const NodeTask task{begin, end, key(begin), key(begin), tree_.bounds, depth, box};
     const std::uint32_t nodes = within_cell_.build(index, task);
     source_.fill_slots_by_id(begin, end);
     facts_[index] = {box, end - begin, NodeFacts::kUnknown};

@@ -41,7 +41,8 @@ struct BihConfig {
   float sah_traversal_cost = 1.0f;
   /// Subtrees with more triangles than this are built as parallel tasks.
   std::uint32_t parallel_threshold = 8192;
-  /// Empty-space cuts added to the built trees of eager, refit and precomputed (not lazy).
+  /// Empty-space cuts added to the built trees of eager, refit and precomputed, and made by the
+  /// lazy tree with each node it builds.
   EmptySpaceCutConfig cuts;
   /// Precomputed trees only: store each clip plane at both keyframes of the pair and blend the
   /// two to the ray's time (keyframe_planes.hpp); off, the planes bound the union of both.

@@ -14,7 +14,9 @@
 // takes the cut tree as it is; prim_ids and every leaf's range stay as they were. The step is
 // two linear passes, one bottom-up over the leaves' triangle boxes (which a tree just built by
 // the sorted walk spares: the walk leaves each node's box behind) and one top-down writing the
-// new node array, both on all cores; its memory is reused from frame to frame.
+// new node array, both on all cores; its memory is reused from frame to frame. The lazy tree
+// (lazy_bih.hpp) makes the same cuts node by node as it builds, by the same rule
+// (src/bih/cut_choice.hpp).
 #pragma once
 
 #include <cstdint>

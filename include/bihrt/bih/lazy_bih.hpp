@@ -3,6 +3,13 @@
 // never sorted. Nodes split by the same global-heuristic key bits as the eager builder
 // (global_grid.hpp), so every node holds the same triangles as the eager tree's.
 //
+// Empty-space cuts (empty_space_cuts.hpp) are made with the node they stand above: the thread
+// that builds a node knows its region (carried in its task from its parent's planes and cuts)
+// and its refs' box (gathered by the parent's partition), and decides its cuts by the eager
+// step's own rule (cut_choice.hpp). Node `index` then holds the first cut, the chain ends at the
+// node itself, and the cuts' pairs are claimed from a range of slots of their own, past the
+// 2n that the nodes proper can fill, so that only those need a task.
+//
 // Each node is a small state machine on an atomic:
 //
 //   kUnbuilt --(CAS, by the one thread that wins it)--> kBuilding --(release store)--> kBuilt
@@ -18,8 +25,11 @@
 // - The node record, its leaf ids and what LazyLeafFill copies for a leaf are written before
 //   the release store and read only after an acquire load that saw kBuilt. A thread that finds
 //   kBuilding waits for kBuilt.
-// - Child pairs are claimed with an atomic fetch_add on a preallocated array, which never grows,
-//   so no reader sees storage move.
+// - A node's cuts, their empty leaves and the node itself at the chain's end are written, and
+//   their slots' states set to kBuilt, by the thread that builds the node, before its release
+//   store; a reader reaches them only through the node's first slot, so after that store.
+// - Child and cut pairs are claimed with atomic fetch_adds on a preallocated array, which never
+//   grows, so no reader sees storage move.
 #pragma once
 
 #include <atomic>
@@ -68,19 +78,21 @@ class LazyBih {
   /// Builds every node no ray has reached yet, giving the full tree (for statistics).
   void build_all() const;
 
-  /// Nodes built so far in this frame.
+  /// Nodes built so far in this frame, cuts and their empty leaves included.
   std::size_t nodes_built() const {
     // Every built inner node claimed two children: node_count_ = 1 + 2 (inner nodes built).
+    // Every cut claimed two slots, itself counted as an inner node and its empty leaf.
     return (node_count_.load(std::memory_order_relaxed) - 1) / 2 +
-           (leaf_tally_.load(std::memory_order_relaxed) >> 32);
+           (leaf_tally_.load(std::memory_order_relaxed) >> 32) +
+           (cut_slots_.load(std::memory_order_relaxed) - first_cut_slot_);
   }
   /// Triangles sorted into built leaves so far in this frame.
   std::size_t prims_in_leaves() const {
     return leaf_tally_.load(std::memory_order_relaxed) & 0xFFFFFFFFu;
   }
   std::size_t node_capacity() const { return nodes_.size(); }
-  /// Bytes the tree holds whether or not its nodes are built: nodes, their tasks and states
-  /// for the worst case, and the ids (the refs are the caller's).
+  /// Bytes the tree holds whether or not its nodes are built: nodes, cuts and their states for
+  /// the worst case, the nodes' tasks, and the ids (the refs are the caller's).
   std::size_t memory_bytes() const {
     return nodes_.size() * sizeof(BihNode) + tasks_.size() * sizeof(NodeTask) + state_capacity_ +
            prim_ids_.size() * sizeof(std::uint32_t);
@@ -91,23 +103,30 @@ class LazyBih {
 
   void build_node(std::uint32_t index) const;
   void build_top(std::uint32_t index) const;
+  /// Most cuts above a node `depth` levels down, cuts above it counted.
+  std::uint32_t cut_limit(std::uint32_t depth) const;
 
   // Mutable: building on demand is an implementation detail of a logically const lookup.
   mutable std::vector<BihNode> nodes_;
   mutable std::vector<NodeTask> tasks_;
   mutable std::unique_ptr<std::atomic<std::uint8_t>[]> states_;
   mutable std::vector<std::uint32_t> prim_ids_;
-  // One atomic add per node built, each counter on a cache line of its own: threads building
-  // nodes at once contend for these lines, which cost more than the counting.
-  alignas(64) mutable std::atomic<std::uint32_t> node_count_{0};
-  /// Leaves built (high 32 bits) and the triangles in them (low 32 bits).
-  alignas(64) mutable std::atomic<std::uint64_t> leaf_tally_{0};
   std::span<PrimRef> refs_;
   BihConfig config_;
   LazyLeafFill leaf_fill_;
   GlobalGrid grid_;
   BBox bounds_;
   std::size_t state_capacity_ = 0;
+  /// Where the cuts' slots start: past the most that the nodes proper can fill.
+  std::uint32_t first_cut_slot_ = 0;
+  // One atomic add per node built, each counter on a cache line of its own: threads building
+  // nodes at once contend for these lines, which cost more than the counting. Last, so that
+  // the members every builder reads share no line with them.
+  alignas(64) mutable std::atomic<std::uint32_t> node_count_{0};
+  /// Leaves built (high 32 bits) and the triangles in them (low 32 bits).
+  alignas(64) mutable std::atomic<std::uint64_t> leaf_tally_{0};
+  /// The next free slot for cut pairs.
+  alignas(64) mutable std::atomic<std::uint32_t> cut_slots_{0};
 };
 
 }  // namespace bihrt

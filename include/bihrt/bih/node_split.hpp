@@ -17,18 +17,21 @@ namespace bihrt {
 
 /// A node waiting to be built: its range of refs, the OR and AND of their global-heuristic keys
 /// (the bits where they differ are the splits still to come), its region (the root box cut by
-/// the clip planes above it: what a ray must cross to reach it, which the SAH weighs) and its
-/// depth.
+/// the clip planes above it: what a ray must cross to reach it, which the SAH weighs), its
+/// depth and the box of its refs (which the lazy tree's empty-space cuts compare with the
+/// region; a split gathers it for its children while it partitions).
 struct NodeTask {
   std::uint32_t begin = 0, end = 0;
   std::uint32_t key_or = 0, key_and = ~0u;
   BBox region;
   std::uint32_t depth = 0;
+  BBox box;
 
   std::uint32_t size() const { return end - begin; }
 };
 
-/// The root task over all refs, whose keys must be set; `bounds` is the box of all refs.
+/// The root task over all refs, whose keys must be set; `bounds`, the root's region, holds them
+/// all.
 NodeTask root_task(std::span<const PrimRef> refs, const BBox& bounds);
 
 /// What a task became. For an inner node, refs[begin, left.end) went left and
