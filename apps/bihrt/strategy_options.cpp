@@ -44,8 +44,9 @@ void add_strategy_options(CLI::App& command, StrategyOptions& options, bool with
       ->check(CLI::Range(1u, kMaxTraversalDepth - 1))
       ->capture_default_str();
   command
-      .add_option("--max-cuts", options.bih.cuts.max_cuts_per_node,
-                  "Most empty-space cuts above one BIH node (eager, refit, precomputed); 0: none")
+      .add_option(
+          "--max-cuts", options.bih.cuts.max_cuts_per_node,
+          "Most empty-space cuts above one BIH node (eager, refit, lazy, precomputed); 0: none")
       ->check(CLI::Range(0u, 6u))
       ->capture_default_str();
   command
