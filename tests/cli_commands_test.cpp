@@ -245,6 +245,14 @@ TEST(CliTrace, ARaysFileOfABadSizeIsAnErrorAndWritesNoHits) {
                                   hits_path.string()}),
                     missing.string());
   EXPECT_FALSE(fs::exists(hits_path));
+
+  // A directory where the rays file should be: a user error naming it, not a crash.
+  const fs::path folder = dir.path() / "a_folder";
+  fs::create_directory(folder);
+  expect_user_error(run_cli(dir, {"trace", "builtin:doll", "--rays", folder.string(), "--hits",
+                                  hits_path.string()}),
+                    folder.string() + ": cannot read file: Is a directory");
+  EXPECT_FALSE(fs::exists(hits_path));
 }
 
 TEST(CliTrace, ATimeOutsideTheAnimationIsAnError) {

@@ -121,5 +121,17 @@ TEST(RayFile, ASizeThatIsNotAWholeNumberOfRaysIsAnError) {
   EXPECT_NE(rays.error().message.find("63"), std::string::npos) << rays.error().message;
 }
 
+TEST(RayFile, ADirectoryOrAMissingFileIsAnErrorNamingIt) {
+  const test::TempDir dir;
+  const auto folder = read_ray_file(dir.path());
+  ASSERT_FALSE(folder);
+  EXPECT_EQ(folder.error().message, dir.path().string() + ": cannot read file: Is a directory");
+  const auto missing = read_ray_file(dir.path() / "none.bin");
+  ASSERT_FALSE(missing);
+  EXPECT_EQ(missing.error().message.rfind((dir.path() / "none.bin").string() + ": cannot open", 0),
+            0u)
+      << missing.error().message;
+}
+
 }  // namespace
 }  // namespace bihrt

@@ -1,14 +1,12 @@
 // The OBJ reader: one forward pass of pointer scanning over a buffer (see bihrt/io/obj.hpp).
-#include <cerrno>
 #include <charconv>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <optional>
-#include <system_error>
 
 #include "bihrt/io/obj.hpp"
+#include "file_bytes.hpp"
 
 namespace bihrt {
 
@@ -266,10 +264,6 @@ class ObjParser {
   std::optional<Error> error_;
 };
 
-Error file_error(const std::filesystem::path& path, const std::string& what, int code) {
-  return error_at(path.string(), 0, what + ": " + std::generic_category().message(code));
-}
-
 }  // namespace
 
 Result<ObjMesh> parse_obj(std::string_view text, std::string_view file_name) {
@@ -277,20 +271,9 @@ Result<ObjMesh> parse_obj(std::string_view text, std::string_view file_name) {
 }
 
 Result<ObjMesh> read_obj(const std::filesystem::path& path) {
-  std::FILE* file = std::fopen(path.c_str(), "rb");
-  if (file == nullptr) return file_error(path, "cannot open file", errno);
-  std::error_code ignored;
-  const std::uintmax_t expected = std::filesystem::file_size(path, ignored);
-  std::string text(expected == static_cast<std::uintmax_t>(-1) ? 0 : expected, '\0');
-  text.resize(std::fread(text.data(), 1, text.size(), file));
-  // Read on in case the file grew (or its size was unknown) since it was measured.
-  char chunk[1 << 14];
-  for (std::size_t n; (n = std::fread(chunk, 1, sizeof chunk, file)) > 0;) text.append(chunk, n);
-  const bool failed = std::ferror(file) != 0;
-  const int code = errno;
-  std::fclose(file);
-  if (failed) return file_error(path, "cannot read file", code);
-  return parse_obj(text, path.string());
+  auto text = detail::read_file_bytes(path);
+  if (!text) return text.error();
+  return parse_obj(*text, path.string());
 }
 
 }  // namespace bihrt

@@ -3,9 +3,9 @@
 #include <bit>
 #include <cstdint>
 #include <cstring>
-#include <fstream>
 
 #include "bihrt/io/atomic_file.hpp"
+#include "file_bytes.hpp"
 
 namespace bihrt {
 
@@ -41,9 +41,9 @@ void store_float(char* bytes, float value) {
 }  // namespace
 
 Result<std::vector<Ray>> read_ray_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return error_at(path.string(), 0, "cannot open ray file");
-  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto read = detail::read_file_bytes(path);
+  if (!read) return read.error();
+  const std::string& bytes = *read;
   if (bytes.size() % kRayRecordBytes != 0)
     return error_at(path.string(), 0,
                     "size " + std::to_string(bytes.size()) +
