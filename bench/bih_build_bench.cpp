@@ -16,13 +16,13 @@
 #include <map>
 #include <string>
 
+#include "bench_check.hpp"
 #include "bihrt/bih/bih_strategies.hpp"
 #include "bihrt/bih/bih_tree.hpp"
 #include "bihrt/brute_force.hpp"
 #include "bihrt/builtin/builtin_animations.hpp"
 #include "bihrt/strategies.hpp"
 #if BIHRT_WITH_EMBREE
-#include "bench_check.hpp"
 #include "bihrt/embree/embree_strategies.hpp"
 #endif
 

@@ -1,7 +1,6 @@
 #include "bihrt/bih/bih_strategies.hpp"
 
 #include <bit>
-
 #include <cassert>
 #include <chrono>
 

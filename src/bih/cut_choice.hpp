@@ -69,4 +69,11 @@ inline std::uint32_t write_cut(const Cut& cut, std::uint32_t slot, std::uint32_t
   return pair;
 }
 
+/// The node at the end of the chain of cuts that starts at `index` (`index` itself if it is
+/// no cut).
+inline std::uint32_t below_cuts(const BihNode* nodes, std::uint32_t index) {
+  while (nodes[index].is_cut()) index = nodes[index].kept_child();
+  return index;
+}
+
 }  // namespace bihrt::detail

@@ -50,7 +50,7 @@ class CutPass {
   /// Bottom-up: the facts of node `index` and everything below it, into `out` (an
   /// out-parameter for the reason given at SortedBuild::build).
   void gather(std::uint32_t index, std::uint32_t depth, Subtree& out) {
-    index = without_cuts(index);
+    index = detail::below_cuts(in_.data(), index);  // a tree cut before, then refitted
     const BihNode& node = in_[index];
     if (node.is_leaf()) {
       out = {};
@@ -81,7 +81,7 @@ class CutPass {
   /// counted. Returns the nodes written.
   std::uint32_t emit(std::uint32_t index, std::uint32_t slot, BBox region, std::uint32_t depth,
                      std::uint32_t uncut_depth, Block& block) {
-    index = without_cuts(index);
+    index = detail::below_cuts(in_.data(), index);
     const BihNode& node = in_[index];
     std::uint32_t written = 1;
     // Most nodes are leaves too small for cuts, which their node tells without their facts
@@ -103,8 +103,6 @@ class CutPass {
     written += emit(node.left_child(), pair, left, depth + 1, uncut_depth + 1, block);
     return written + emit(node.right_child(), pair + 1, right, depth + 1, uncut_depth + 1, block);
   }
-
-  std::uint32_t slots_used() const { return slots_.load(); }
 
   /// The cuts above node `index` of the input, the first at `slot`: moves `slot` to where the
   /// node itself goes and cuts `region` and deepens `depth` accordingly. Returns the nodes
@@ -167,12 +165,6 @@ class CutPass {
   }
 
  private:
-  /// The node below any cuts at `index` (a tree that was cut before, then refitted).
-  std::uint32_t without_cuts(std::uint32_t index) const {
-    while (in_[index].is_cut()) index = in_[index].kept_child();
-    return index;
-  }
-
   std::uint32_t min_triangles() const { return detail::min_cut_triangles(config_); }
 
   /// Cuts deepen every leaf below them, and the traversal stack holds one entry per level (a
@@ -225,7 +217,7 @@ void add_empty_space_cuts(BihTree& tree, std::span<const TriangleVertices> slot_
   // Without the bottom-up pass, which counts them, every inner node and every leaf of at least
   // min_triangles may get cuts.
   const std::size_t leaves = (tree.node_count + 1) / 2;
-  const std::size_t large_leaves = tree.prim_ids.size() / std::max(config.min_triangles, 1u);
+  const std::size_t large_leaves = tree.prim_ids.size() / detail::min_cut_triangles(config);
   pass.emit_tree(tree, tree.node_count - leaves + std::min(leaves, large_leaves));
 }
 

@@ -53,9 +53,7 @@ void LazyBih::reset(std::span<PrimRef> refs, const BBox& bounds, const GlobalGri
 void LazyBih::build_top(std::uint32_t index) const {
   build_node(index);
   // Past the node's cuts, made with it, to the node itself.
-  std::uint32_t built_index = index;
-  while (nodes_[built_index].is_cut()) built_index = nodes_[built_index].kept_child();
-  const BihNode& built = nodes_[built_index];
+  const BihNode& built = nodes_[detail::below_cuts(nodes_.data(), index)];
   if (built.is_leaf()) return;
   const auto build_if_large = [this](std::uint32_t child) {
     if (tasks_[child].size() > config_.parallel_threshold) build_top(child);

@@ -27,7 +27,6 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <numeric>
 #include <span>
 #include <type_traits>
 #include <vector>
@@ -74,7 +73,8 @@ struct GatheredRays {
   LaneBits present;  ///< the lanes that hold a ray of their own
 
   GatheredRays(std::span<const Ray> rays, const std::uint32_t* index, int count)
-      : present(count >= 32 ? ~LaneBits(0) : (LaneBits(1) << count) - 1) {
+      : present((LaneBits(1) << count) - 1) {
+    static_assert(W < 8 * sizeof(LaneBits), "a lane bit for every lane, and one to spare");
     // The first eight floats of a Ray are its origin, direction, tmin and tmax.
     static_assert(std::is_standard_layout_v<Ray> && offsetof(Ray, origin) == 0 &&
                   offsetof(Ray, direction) == 3 * sizeof(float) &&
@@ -133,17 +133,12 @@ struct PacketRays {
     M down[3];
     M finite_origin = L::from_bits(present), finite_direction = L::from_bits(present);
     for (int a = 0; a < 3; ++a) {
-      L::store(origin[a], o[a]);
       inv[a] = L::div(L::broadcast(1.0f), d[a]);
       down[a] = L::less(inv[a], zero);  // signbit(1/d) wherever d is finite
-      L::store(inv_dir[a], inv[a]);
-      downward_lanes[a] = L::bits(down[a]);
       finite_origin = L::mask_and(finite_origin, finite(o[a]));
       finite_direction = L::mask_and(finite_direction, finite(d[a]));
     }
     const F t0 = rays.tmin, t1 = rays.tmax;
-    L::store(tmin, t0);
-    L::store(tmax, t1);
     LaneTriage triage;
     triage.scalar =
         present & ~L::bits(L::mask_and(L::mask_and(finite_origin, finite(t0)), L::equal(t1, t1)));
@@ -174,6 +169,13 @@ struct PacketRays {
         present & ~triage.scalar & L::bits(L::mask_and(valid, L::less_equal(near, far)));
     // A chunk that misses the tree (background) needs nothing more: no packet will read it.
     if (triage.packet == 0) return triage;
+    for (int a = 0; a < 3; ++a) {
+      L::store(origin[a], o[a]);
+      L::store(inv_dir[a], inv[a]);
+      downward_lanes[a] = L::bits(down[a]);
+    }
+    L::store(tmin, t0);
+    L::store(tmax, t1);
     L::store(tnear, near);
     L::store(tfar, far);
     L::store(shear[0], L::div(by_axis(d[1], d[2], d[0]), d_z));

@@ -142,7 +142,6 @@ class PrecomputedStrategy final : public Strategy {
   std::size_t memory_bytes() const override;
 
   const BihTree& tree(std::uint32_t pair) const { return trees_[pair]; }
-  std::uint32_t pair_of(float time) const { return animation_.locate(time).pair; }
   KeyframeTime locate(float time) const { return animation_.locate(time); }
   /// The pair's tree as traversal sees it at local time at.t: planes blended to that time.
   BlendedPlaneNodes nodes_at(const KeyframeTime& at) const {
