@@ -1,14 +1,22 @@
-// Tracing speed of primary rays, in million rays per second, on each built-in animation:
-// single rays (the scalar path) against 8-lane (AVX2) and 16-lane (AVX-512) packets, through
-// the eager tree of one frame, the lazy one (built by the first run) and the precomputed-sah
-// pair tree, one thread. The rays are an 800x800 image's, framed as `bihrt bench` frames the
-// animation, in the renderer's tile and block order and batches of one tile.
+// Tracing speed, in million rays per second, on each built-in animation: single rays (the
+// scalar path) against 8-lane (AVX2) and 16-lane (AVX-512) packets, through the eager tree of
+// one frame, the lazy one (built by the first run) and the precomputed-sah pair tree, one
+// thread, with Embree's refitted and motion scenes beside them on the same rays (Embree's own
+// 16-wide packet kernels). bihrt's rows also give the work a ray costs in the tree (nodes/ray,
+// tris/ray: nearest-hit traversal, for occlusion rays too, as an upper bound).
+//   trace/...      primary rays of an 800x800 image, framed as `bihrt bench` frames the
+//                  animation, in the renderer's tile and block order and batches of one tile;
+//   occlusion/...  one ambient occlusion ray per primary hit, as the renderer makes them (a
+//                  cosine-weighted direction, a tenth of the scene's diagonal long): the
+//                  incoherent rays, in batches of one tile's hits.
 //
-// Each run checks what it timed: the order-independent checksum of every pixel's triangle must
-// equal the scalar path's, or the run fails. Compare paths within one run, e.g.
+// Each run checks what it timed: every ray's answer (the triangle hit, or whether the ray is
+// blocked) must equal the scalar path's, or the run fails; Embree's must equal eager's on all
+// but a few edge-grazing rays. Compare paths within one run, e.g.
 //   trace_bench --benchmark_filter='/fairy' --benchmark_repetitions=5
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <map>
 #include <memory>
@@ -19,14 +27,19 @@
 #include "bihrt/builtin/builtin_animations.hpp"
 #include "bihrt/render/camera.hpp"
 #include "bihrt/render/renderer.hpp"
+#include "bihrt/render/shading.hpp"
 #include "bihrt/simd/isa.hpp"
 #include "bihrt/strategies.hpp"
+#ifdef BIHRT_WITH_EMBREE
+#include "bihrt/embree/embree_strategies.hpp"
+#endif
 
 namespace bihrt {
 namespace {
 
 constexpr float kTime = 2.5f;  // between keyframes, so the blend is real
 constexpr int kTile = 16;
+constexpr std::size_t kTileRays = kTile * kTile;
 
 bool smoke() {
   return std::getenv("BIHRT_BENCH_SMOKE") != nullptr;
@@ -35,7 +48,59 @@ bool smoke() {
 struct Scene {
   Animation animation;
   std::vector<Ray> rays;  // tile by tile, 4x4 blocks inside a tile, as the renderer orders them
+  std::vector<Ray> occlusion_rays;       // one per hit, in the primary rays' order
+  std::vector<std::size_t> tile_starts;  // of each tile's occlusion rays, and the end
 };
+
+/// Camera rays of the whole image, in the renderer's order.
+std::vector<Ray> primary_rays(const Animation& animation, const std::string& name) {
+  const int size = smoke() ? 32 : 800;
+  const auto camera = PinholeCamera::create(
+      frame_bounds(animation.union_bounds(), 1.0f, find_builtin_animation(name)->view_distance),
+      size, size);
+  if (!camera) std::abort();
+  std::vector<Ray> rays;
+  for (int ty = 0; ty < size; ty += kTile)
+    for (int tx = 0; tx < size; tx += kTile)
+      for (int by = ty; by < ty + kTile; by += 4)
+        for (int bx = tx; bx < tx + kTile; bx += 4)
+          for (int y = by; y < by + 4; ++y)
+            for (int x = bx; x < bx + 4; ++x) rays.push_back(camera->primary_ray(x, y, kTime));
+  return rays;
+}
+
+/// One ambient occlusion ray per primary hit, made as Renderer makes them (around the
+/// geometric normal, turned to face the eye, from a point just above the surface).
+void add_occlusion_rays(Scene& scene) {
+  const Animation& animation = scene.animation;
+  auto eager = make_strategy("eager", animation);
+  if (!eager) std::abort();
+  (*eager)->prepare(kTime);
+  const KeyframeTime at = animation.locate(kTime);
+  const auto start = animation.pair_start(at.pair);
+  const auto end = animation.pair_end(at.pair);
+  const float diagonal = animation.union_bounds().diagonal();
+  std::vector<Hit> hits(kTileRays);
+  for (std::size_t first = 0; first < scene.rays.size(); first += kTileRays) {
+    const std::span<const Ray> tile = std::span(scene.rays).subspan(first, kTileRays);
+    (*eager)->intersect_batch(tile, hits);
+    scene.tile_starts.push_back(scene.occlusion_rays.size());
+    for (std::size_t i = 0; i < tile.size(); ++i) {
+      if (!hits[i].found()) continue;
+      const Face& face = animation.faces()[hits[i].prim];
+      const auto corner = [&](int k) { return lerp(start[face[k]], end[face[k]], at.t); };
+      Vec3 normal = normalize(cross(corner(1) - corner(0), corner(2) - corner(0)));
+      if (dot(normal, tile[i].direction) > 0.0f) normal = -normal;
+      const auto pixel = static_cast<std::uint32_t>(first + i);
+      const Vec3 origin =
+          tile[i].origin + hits[i].t * tile[i].direction + normal * (1e-4f * diagonal);
+      const Vec3 direction =
+          cosine_hemisphere(normal, hash_to_unit(pixel, 0, 0), hash_to_unit(pixel, 0, 1));
+      scene.occlusion_rays.push_back(Ray{origin, direction, 0.0f, 0.1f * diagonal, kTime});
+    }
+  }
+  scene.tile_starts.push_back(scene.occlusion_rays.size());
+}
 
 const Scene& scene(const std::string& name) {
   static std::map<std::string, std::unique_ptr<Scene>> cache;
@@ -43,77 +108,154 @@ const Scene& scene(const std::string& name) {
   if (slot) return *slot;
   auto made = make_builtin_animation(name);
   if (!made) std::abort();
-  slot = std::make_unique<Scene>(Scene{std::move(made).value(), {}});
-  const int size = smoke() ? 32 : 800;
-  const auto camera =
-      PinholeCamera::create(frame_bounds(slot->animation.union_bounds(), 1.0f,
-                                         find_builtin_animation(name)->view_distance),
-                            size, size);
-  if (!camera) std::abort();
-  for (int ty = 0; ty < size; ty += kTile)
-    for (int tx = 0; tx < size; tx += kTile)
-      for (int by = ty; by < ty + kTile; by += 4)
-        for (int bx = tx; bx < tx + kTile; bx += 4)
-          for (int y = by; y < by + 4; ++y)
-            for (int x = bx; x < bx + 4; ++x)
-              slot->rays.push_back(camera->primary_ray(x, y, kTime));
+  slot = std::make_unique<Scene>(Scene{std::move(made).value(), {}, {}, {}});
+  slot->rays = primary_rays(slot->animation, name);
+  add_occlusion_rays(*slot);
   return *slot;
 }
 
-std::uint64_t checksum(const std::vector<Hit>& hits) {
-  std::uint64_t sum = 0;
-  for (std::size_t i = 0; i < hits.size(); ++i)
-    sum += pixel_checksum(static_cast<std::uint32_t>(i), hits[i].prim);
-  return sum;
+/// The rays one benchmark traces, and each ray's answer (the triangle hit, or whether the ray
+/// is blocked) for the checks.
+struct Workload {
+  virtual ~Workload() = default;
+  virtual void run(const Strategy& strategy) = 0;
+  virtual std::vector<std::uint32_t> answers() const = 0;
+  virtual std::span<const Ray> rays() const = 0;
+};
+
+struct PrimaryWorkload final : Workload {
+  explicit PrimaryWorkload(const Scene& s) : primary(s.rays), hits(s.rays.size()) {}
+  void run(const Strategy& strategy) override {
+    const std::span<const Ray> all(primary);
+    for (std::size_t first = 0; first < primary.size(); first += kTileRays)
+      strategy.intersect_batch(all.subspan(first, kTileRays),
+                               std::span(hits).subspan(first, kTileRays));
+  }
+  std::vector<std::uint32_t> answers() const override {
+    std::vector<std::uint32_t> prims;
+    for (const Hit& hit : hits) prims.push_back(hit.prim);
+    return prims;
+  }
+  std::span<const Ray> rays() const override { return primary; }
+  const std::vector<Ray>& primary;
+  std::vector<Hit> hits;
+};
+
+struct OcclusionWorkload final : Workload {
+  explicit OcclusionWorkload(const Scene& s) : scene(s), occluded(s.occlusion_rays.size()) {}
+  void run(const Strategy& strategy) override {
+    const std::span<const Ray> all(scene.occlusion_rays);
+    for (std::size_t tile = 0; tile + 1 < scene.tile_starts.size(); ++tile) {
+      const std::size_t first = scene.tile_starts[tile];
+      const std::size_t count = scene.tile_starts[tile + 1] - first;
+      strategy.occluded_batch(all.subspan(first, count), std::span(occluded).subspan(first, count));
+    }
+  }
+  std::vector<std::uint32_t> answers() const override { return {occluded.begin(), occluded.end()}; }
+  std::span<const Ray> rays() const override { return scene.occlusion_rays; }
+  const Scene& scene;
+  std::vector<std::uint8_t> occluded;
+};
+
+enum class Query { kPrimary, kOcclusion };
+
+std::unique_ptr<Workload> make_workload(Query query, const Scene& s) {
+  if (query == Query::kPrimary) return std::make_unique<PrimaryWorkload>(s);
+  return std::make_unique<OcclusionWorkload>(s);
 }
 
-void trace_all(const Strategy& strategy, const std::vector<Ray>& rays, std::vector<Hit>& hits) {
-  const std::span<const Ray> all(rays);
-  for (std::size_t first = 0; first < rays.size(); first += kTile * kTile)
-    strategy.intersect_batch(all.subspan(first, kTile * kTile),
-                             std::span(hits).subspan(first, kTile * kTile));
+std::size_t count_differences(const std::vector<std::uint32_t>& a,
+                              const std::vector<std::uint32_t>& b) {
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) differ += a[i] != b[i];
+  return differ;
 }
 
-void trace(benchmark::State& state, const std::string& name, std::string_view strategy_name,
-           Isa isa) {
+Result<std::unique_ptr<Strategy>> make_any_strategy(std::string_view name,
+                                                    const Animation& animation) {
+#ifdef BIHRT_WITH_EMBREE
+  if (name.starts_with("embree-")) return make_embree_strategy(name, animation);
+#endif
+  return make_strategy(name, animation);
+}
+
+bool is_embree(std::string_view strategy) {
+  return strategy.starts_with("embree-");
+}
+
+void trace(benchmark::State& state, Query query, const std::string& name,
+           std::string_view strategy_name, Isa isa) {
   // Not a failure: this CPU cannot run the path, and the others are still measured.
   if (!isa_supported(isa)) return state.SkipWithError("path not supported on this CPU");
   const Scene& s = scene(name);
-  auto strategy = make_strategy(strategy_name, s.animation);
+  auto strategy = make_any_strategy(strategy_name, s.animation);
   if (!strategy) return bench::fail_check(state, strategy.error().message);
   (*strategy)->prepare(kTime);
-  std::vector<Hit> hits(s.rays.size());
-  std::uint64_t reference = 0;
+  const auto work = make_workload(query, s);
+  // The reference is bihrt's scalar path through the same strategy (whose first run also
+  // builds the lazy tree, outside the timing); Embree is held to eager's.
+  std::unique_ptr<Strategy> eager;
+  if (is_embree(strategy_name)) {
+    auto made = make_strategy("eager", s.animation);
+    if (!made) return bench::fail_check(state, made.error().message);
+    eager = std::move(made).value();
+    eager->prepare(kTime);
+  }
+  std::vector<std::uint32_t> reference;
   {
     const ScopedIsa scalar(Isa::kScalar);
-    trace_all(**strategy, s.rays, hits);
-    reference = checksum(hits);
+    work->run(eager ? *eager : **strategy);
+    reference = work->answers();
   }
   const ScopedIsa path(isa);
   for (auto _ : state) {
-    trace_all(**strategy, s.rays, hits);
+    work->run(**strategy);
     benchmark::ClobberMemory();
   }
-  if (checksum(hits) != reference)
-    return bench::fail_check(state, "hits differ from the scalar path");
-  state.counters["Mrays/s"] = benchmark::Counter(double(s.rays.size()) * 1e-6,
+  const std::size_t differ = count_differences(work->answers(), reference);
+  // bihrt's paths agree bit for bit; Embree's different (not watertight) triangle test may
+  // part ways on a ray that grazes an edge, but not on more than a few in a thousand.
+  const std::size_t allowed = is_embree(strategy_name) ? reference.size() / 200 : 0;
+  if (differ > allowed) return bench::fail_check(state, "answers differ from the scalar path");
+  state.counters["Mrays/s"] = benchmark::Counter(double(reference.size()) * 1e-6,
                                                  benchmark::Counter::kIsIterationInvariantRate);
+  if (is_embree(strategy_name)) {
+    state.counters["differ"] = double(differ);
+    return;
+  }
+  // What the tree makes a ray cost (nearest-hit traversal, for occlusion rays too: an upper
+  // bound of their any-hit work).
+  const TraversalCounts counts = (*strategy)->count_traversal(work->rays());
+  const double rays = double(std::max<std::uint64_t>(counts.rays, 1));
+  state.counters["nodes/ray"] = double(counts.nodes) / rays;
+  state.counters["tris/ray"] = double(counts.triangles) / rays;
+}
+
+void register_one(Query query, std::string_view strategy, std::string_view path, Isa isa,
+                  const std::string& name) {
+  const std::string label = std::string(query == Query::kPrimary ? "trace/" : "occlusion/") +
+                            std::string(strategy) + "/" + std::string(path) + "/" + name;
+  benchmark::RegisterBenchmark(
+      label.c_str(), [=](benchmark::State& state) { trace(state, query, name, strategy, isa); })
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime();
 }
 
 void register_all() {
   const std::vector<std::string> names =
       smoke() ? std::vector<std::string>{"doll"}
               : std::vector<std::string>{"doll", "hand", "ben", "fairy"};
-  for (const std::string_view strategy : {"eager", "lazy", "precomputed-sah"})
-    for (const Isa isa : {Isa::kScalar, Isa::kAvx2, Isa::kAvx512})
-      for (const std::string& name : names) {
-        const std::string label =
-            "trace/" + std::string(strategy) + "/" + std::string(isa_name(isa)) + "/" + name;
-        benchmark::RegisterBenchmark(
-            label.c_str(), [=](benchmark::State& state) { trace(state, name, strategy, isa); })
-            ->Unit(benchmark::kMillisecond)
-            ->UseRealTime();
-      }
+  for (const Query query : {Query::kPrimary, Query::kOcclusion}) {
+    for (const std::string_view strategy : {"eager", "lazy", "precomputed-sah"})
+      for (const Isa isa : {Isa::kScalar, Isa::kAvx2, Isa::kAvx512})
+        for (const std::string& name : names)
+          register_one(query, strategy, isa_name(isa), isa, name);
+#ifdef BIHRT_WITH_EMBREE
+    for (const std::string_view strategy : {"embree-refit", "embree-motion"})
+      for (const std::string& name : names)
+        register_one(query, strategy, "embree", Isa::kScalar, name);
+#endif
+  }
 }
 
 }  // namespace
