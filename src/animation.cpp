@@ -103,9 +103,14 @@ BBox Animation::blend_positions(float time, std::span<Vec3> out) const {
 
 void Animation::blend_normals(float time, std::span<Vec3> out) const {
   const KeyframeTime at = locate(time);
+  for (std::size_t i = 0; i < out.size(); ++i)
+    out[i] = blended_normal(static_cast<std::uint32_t>(i), at);
+}
+
+Vec3 Animation::blended_normal(std::uint32_t vertex, KeyframeTime at) const {
   const auto& a = normals_[at.pair];
   const auto& b = normals_[keyframes_.size() > 1 ? at.pair + 1 : at.pair];
-  for (std::size_t i = 0; i < out.size(); ++i) out[i] = normalize(lerp(a[i], b[i], at.t));
+  return normalize(lerp(a[vertex], b[vertex], at.t));
 }
 
 BBox Animation::keyframe_bounds(std::size_t k) const {

@@ -30,8 +30,9 @@ foreach(source IN LISTS bihrt_test_sources)
     set(bihrt_test_timeout 900)
   endif()
   if(name STREQUAL "bench_test")
-    # bench_test runs `bihrt bench --quick` end to end: about 25 s on two busy cores.
-    set(bihrt_test_timeout 90)
+    # bench_test runs `bihrt bench --quick` end to end: about 25 s on two busy cores, and past
+    # 90 s beside other builds on the same two cores.
+    set(bihrt_test_timeout 240)
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${bihrt_test_timeout})
 endforeach()

@@ -435,6 +435,39 @@ TEST(BenchCli, BadListItemsAndScenesAreUserErrorsAndLeaveNoFile) {
   const fs::path nowhere = dir.path() / "no" / "such" / "dir" / "bench.svg";
   expect_user_error(run_cli(dir, {"bench", "--svg", nowhere.string()}), nowhere.string());
   EXPECT_FALSE(fs::exists(dir.path() / "no"));
+  // Under an open shutter only the strategies that see each ray at its own time can run.
+  expect_user_error(run_cli(dir, {"bench", "--shutter", "0.5", "--strategies", "precomputed,eager",
+                                  "--json", json}),
+                    "'eager' traces every ray at the frame's time");
+  expect_user_error(run_cli(dir, {"bench", "--shutter", "-1", "--json", json}), "--shutter");
+  expect_user_error(run_cli(dir, {"bench", "--spp", "0", "--json", json}), "--spp");
+  EXPECT_FALSE(fs::exists(json_path));
+}
+
+TEST(BenchCli, AMotionBlurTableComparesTheStrategiesThatTraceOwnTimes) {
+  const test::TempDir dir;
+  const fs::path json_path = dir.path() / "bench.json";
+  const CliRun run = run_cli(dir, {"bench", "--quick", "--scenes", "doll", "--sizes", "48x48",
+                                   "--shutter", "0.5", "--spp", "3", "--json", json_path.string()});
+  ASSERT_EQ(run.exit_code, 0) << run.err << run.out;
+  EXPECT_NE(run.out.find("motion blur: shutter 0.5 keyframes, 3 rays/pixel"), std::string::npos)
+      << run.out;
+  const nlohmann::json rows = nlohmann::json::parse(read_text(json_path));
+  std::vector<std::string> names;
+  for (const nlohmann::json& row : rows) {
+    names.push_back(row.at("strategy").get<std::string>());
+    EXPECT_TRUE(row.at("checksum_ok").get<bool>()) << row.dump();
+  }
+  std::vector<std::string> expected = {"precomputed", "precomputed-sah"};
+#if BIHRT_WITH_EMBREE
+  expected.push_back("embree-motion");
+#endif
+  EXPECT_EQ(names, expected);
+  // Mrays/s counts every sample's primary ray: three per pixel per frame.
+  for (const nlohmann::json& row : rows)
+    EXPECT_NEAR(row.at("mrays_per_s").get<double>() * row.at("trace_ms").get<double>() * 1000.0,
+                3.0 * 48 * 48, 1.0)
+        << row.dump();
 }
 
 }  // namespace

@@ -640,7 +640,35 @@ TEST(CliRender, BadSettingsAreOneErrorLineAndWriteNothing) {
   expect_user_error(with({"--size", "8x8", "--eye", "1,2"}), "--eye");
   expect_user_error(with({"--size", "8x8", "--eye", "0,0,0", "--look-at", "0,0,0"}), "");
   expect_user_error(with({"--size", "8x8", "--video", "x.mp4"}), "--video");
+  expect_user_error(with({"--size", "8x8", "--shutter", "-0.5"}), "--shutter");
+  expect_user_error(with({"--size", "8x8", "--shutter", "nan"}), "--shutter");
+  expect_user_error(with({"--size", "8x8", "--spp", "0"}), "--spp");
+  expect_user_error(with({"--size", "8x8", "--spp", "2000"}), "--spp");
+  // A strategy with one tree per frame cannot see rays at their own times.
+  expect_user_error(with({"--size", "8x8", "--shutter", "0.5", "-s", "eager"}), "eager");
   EXPECT_EQ(files_in(dir.path()), (std::vector<std::string>{"stderr.txt", "stdout.txt"}));
+}
+
+TEST(CliRender, AnOpenShutterBlursWithTheStrategiesThatTraceOwnTimes) {
+  const TempDir dir;
+  const auto render = [&](const std::string& strategy, const std::string& shutter) {
+    const fs::path out = dir.path() / (strategy + "_" + shutter + ".png");
+    const CliRun run =
+        run_cli(dir, {"render", "builtin:hand", "--size", "40x40", "--time", "1.5", "--strategy",
+                      strategy, "--shutter", shutter, "--spp", "4", "--out", out.string()});
+    EXPECT_EQ(run.exit_code, 0) << strategy << ": " << run.err;
+    return png_pixels(out);
+  };
+  const auto same = [](const std::vector<Rgb8>& a, const std::vector<Rgb8>& b) {
+    return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin());
+  };
+  const std::vector<Rgb8> blurred = render("precomputed", "0.5");
+  EXPECT_TRUE(same(render("precomputed-sah", "0.5"), blurred));
+  EXPECT_TRUE(same(render("brute-force", "0.5"), blurred));
+  // A closed shutter is the unblurred frame, whatever the strategy.
+  const std::vector<Rgb8> sharp = render("eager", "0");
+  EXPECT_TRUE(same(render("precomputed", "0"), sharp));
+  EXPECT_FALSE(same(blurred, sharp));
 }
 
 // ---- the command line as a whole ---------------------------------------------------------
@@ -655,7 +683,7 @@ TEST(CliCommands, EveryCommandsHelpNamesItsOptions) {
        {"--strategy", "--time", "--rays", "--hits", "--quiet", "--leaf-size", "--max-depth"}},
       {"render",
        {"--strategy", "--size", "--time", "--frames", "--out", "--shadows", "--ao", "--eye",
-        "--look-at", "--up", "--fov", "--video", "--fps", "--threads"}},
+        "--look-at", "--up", "--fov", "--video", "--fps", "--shutter", "--spp", "--threads"}},
   };
   for (const auto& [command, names] : options) {
     SCOPED_TRACE(command);

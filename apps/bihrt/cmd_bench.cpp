@@ -48,6 +48,8 @@ struct BenchCommand {
   unsigned threads = 0;
   bool shadows = false;
   int ao_samples = 0;
+  float shutter = 0.0f;
+  int samples = 1;
   std::string json;
   std::string svg;
   StrategyOptions strategy;
@@ -97,7 +99,14 @@ std::vector<std::string> default_strategies() {
   return names;
 }
 
-std::vector<std::string> parse_strategies(const std::string& text) {
+/// The strategies --strategies names (default: all but brute force); under an open shutter,
+/// only those that trace each ray at its own time, and naming another is a mistake.
+std::vector<std::string> parse_strategies(const std::string& text, bool motion_blur) {
+  if (text.empty() && motion_blur) {
+    std::vector<std::string> names = default_strategies();
+    std::erase_if(names, [](const std::string& name) { return !traces_own_time(name); });
+    return names;
+  }
   if (text.empty()) return default_strategies();
   const std::vector<std::string> known = all_strategy_names();
   std::vector<std::string> names = split_list(text, "--strategies");
@@ -109,6 +118,15 @@ std::vector<std::string> parse_strategies(const std::string& text) {
     }
     if (std::count(names.begin(), names.end(), name) > 1)
       throw UserError("--strategies item '" + name + "' is listed twice");
+    if (motion_blur && !traces_own_time(name)) {
+      std::string own;
+      for (const std::string& k : known)
+        if (traces_own_time(k)) own += (own.empty() ? "" : ", ") + k;
+      throw UserError("--strategies item '" + name +
+                      "' traces every ray at the frame's time: with --shutter, choose among "
+                      "those that trace each ray at its own (" +
+                      own + ")");
+    }
   }
   return names;
 }
@@ -151,9 +169,15 @@ BenchConfig make_config(const BenchCommand& command) {
   if (config.reps < 1) throw UserError("--reps must be at least 1");
   if (config.frames_per_key < 1) throw UserError("--frames-per-key must be at least 1");
   if (command.ao_samples < 0) throw UserError("--ao must not be negative");
+  if (!(command.shutter >= 0.0f && std::isfinite(command.shutter)))
+    throw UserError("--shutter must be a time of 0 or more keyframes");
+  if (command.samples < 1 || command.samples > kMaxSamplesPerPixel)
+    throw UserError("--spp must be from 1 to " + std::to_string(kMaxSamplesPerPixel));
   config.render.shadows = command.shadows;
   config.render.ao_samples = command.ao_samples;
   config.render.threads = command.threads;
+  config.render.shutter = command.shutter;
+  config.render.samples = command.samples;
   return config;
 }
 
@@ -173,6 +197,12 @@ std::string shading_text(const BenchConfig& config) {
   if (config.render.shadows) text += ", shadows";
   if (config.render.ao_samples > 0)
     text += ", ambient occlusion " + std::to_string(config.render.ao_samples) + " rays/pixel";
+  if (config.render.shutter > 0.0f) {
+    char blur[96];
+    std::snprintf(blur, sizeof blur, "; motion blur: shutter %g keyframes, %d rays/pixel",
+                  double(config.render.shutter), config.render.samples);
+    text += blur;
+  }
   return text;
 }
 
@@ -247,7 +277,8 @@ void write_output(const std::string& path, const std::string& text) {
 void run_bench_command(const BenchCommand& command) {
   // Everything that does not need the scenes is checked before loading them.
   const BenchConfig config = make_config(command);
-  const std::vector<std::string> strategies = parse_strategies(command.strategies);
+  const std::vector<std::string> strategies =
+      parse_strategies(command.strategies, config.render.shutter > 0.0f);
   const std::vector<std::string> items = split_list(command.scenes, "--scenes");
   check_writable(command.json);
   check_writable(command.svg);
@@ -336,6 +367,15 @@ void add_bench(CLI::App& app) {
   bench->add_flag("--shadows", command->shadows, "Trace one shadow ray per lit pixel");
   bench->add_option("--ao", command->ao_samples,
                     "Ambient occlusion with N rays per hit pixel; 0 (default) is off");
+  bench
+      ->add_option("--shutter", command->shutter,
+                   "Motion blur: every frame's rays see the mesh at times of their own in a "
+                   "shutter this long (keyframes) around the frame's time; only the strategies "
+                   "that trace each ray at its own time take part (precomputed, "
+                   "precomputed-sah, embree-motion). 0 (default): no blur")
+      ->capture_default_str();
+  bench->add_option("--spp", command->samples, "Rays per pixel under an open --shutter")
+      ->capture_default_str();
   bench->add_option("--json", command->json, "Also write the rows as a JSON array to this file");
   bench->add_option("--svg", command->svg, "Also draw the fps as an SVG bar chart to this file");
   add_strategy_options(*bench, command->strategy, /*with_strategy=*/false);

@@ -47,6 +47,8 @@ struct RenderCommand {
   std::string video;
   int fps = 24;
   unsigned threads = 0;
+  float shutter = 0.0f;
+  int samples = 1;
   // Which options were given, for the checks that depend on it.
   const CLI::Option* time_option = nullptr;
   const CLI::Option* frames_option = nullptr;
@@ -225,13 +227,19 @@ void render_single(const RenderCommand& command, Strategy& strategy, Renderer& r
   const FrameStats stats = renderer.render(strategy, command.time);
   create_parent_directory(out);
   take(write_png(renderer.image(), out));
+  const int samples = renderer.motion_blurred() ? command.samples : 1;
+  char blur[96] = "";
+  if (renderer.motion_blurred())
+    std::snprintf(blur, sizeof blur, ", shutter %g with %d rays per pixel", double(command.shutter),
+                  samples);
   std::printf(
-      "%s: %dx%d at T=%g with %s: prepare %.2f ms, trace %.2f ms, shade %.2f ms, "
-      "%llu rays, %llu of %zu pixels hit\n",
-      out.c_str(), renderer.image().width(), renderer.image().height(), double(command.time),
+      "%s: %dx%d at T=%g%s with %s: prepare %.2f ms, trace %.2f ms, shade %.2f ms, "
+      "%llu rays, %.4g%% of the primary rays hit\n",
+      out.c_str(), renderer.image().width(), renderer.image().height(), double(command.time), blur,
       command.strategy.strategy.c_str(), prepare_ms, stats.trace_ms, stats.shade_ms,
       static_cast<unsigned long long>(stats.rays),
-      static_cast<unsigned long long>(stats.primary_hits), renderer.prim_ids().size());
+      100.0 * double(stats.primary_hits) /
+          double(renderer.prim_ids().size() * std::size_t(samples)));
 }
 
 void render_frames(const RenderCommand& command, const FrameNumber& number, float duration,
@@ -276,6 +284,10 @@ void run_render(const RenderCommand& command) {
   if (!(command.fov > 0.0f && command.fov < 180.0f))
     throw UserError("--fov must be between 0 and 180 degrees (exclusive)");
   if (command.fps < 1) throw UserError("--fps must be at least 1");
+  if (!(command.shutter >= 0.0f && std::isfinite(command.shutter)))
+    throw UserError("--shutter must be a time of 0 or more keyframes");
+  if (command.samples < 1 || command.samples > kMaxSamplesPerPixel)
+    throw UserError("--spp must be from 1 to " + std::to_string(kMaxSamplesPerPixel));
   std::optional<FrameNumber> number;
   if (animated) {
     const std::string pattern = command.out.empty() ? kDefaultFramePattern : command.out;
@@ -300,12 +312,19 @@ void run_render(const RenderCommand& command) {
   if (!animated) check_time_in_animation(command.time, loaded.animation);
   const std::unique_ptr<Strategy> strategy =
       make_any_strategy(command.strategy.strategy, loaded.animation, command.strategy.bih);
+  if (command.shutter > 0.0f && !strategy->traces_own_time())
+    throw UserError("--shutter: strategy '" + command.strategy.strategy +
+                    "' traces every ray at the frame's time; motion blur needs one that traces "
+                    "each ray at its own: precomputed, precomputed-sah, embree-motion or "
+                    "brute-force");
   RenderOptions options;
   options.width = size.width;
   options.height = size.height;
   options.shadows = command.shadows;
   options.ao_samples = command.ao_samples;
   options.threads = command.threads;
+  options.shutter = command.shutter;
+  options.samples = command.samples;
   Renderer renderer =
       take(Renderer::create(loaded.animation, make_camera(command, loaded, size), options));
 
@@ -362,6 +381,18 @@ void add_render(CLI::App& app) {
                      "Also encode the frames into this video (e.g. out.mp4) with ffmpeg, which "
                      "must be on PATH; needs --frames");
   render->add_option("--fps", command->fps, "Frame rate of the --video")->capture_default_str();
+  render
+      ->add_option("--shutter", command->shutter,
+                   "Motion blur: the shutter stays open this long (in keyframes) around each "
+                   "frame's time, and every ray sees the mesh at a time of its own in it; "
+                   "needs -s precomputed, precomputed-sah, embree-motion or brute-force. 0 "
+                   "(default): no blur")
+      ->capture_default_str();
+  render
+      ->add_option("--spp", command->samples,
+                   "Rays per pixel under an open --shutter, their times stratified over it "
+                   "and their colours averaged (default 1; try 8 or 16 for smooth blur)")
+      ->capture_default_str();
   render->add_option("--threads", command->threads,
                      "Rendering threads; 0 (default) uses every hardware thread");
   render->callback([command] { run_render(*command); });

@@ -71,6 +71,12 @@ void check_time_in_animation(float time, const Animation& animation) {
   throw UserError(text);
 }
 
+bool traces_own_time(const std::string& name) {
+  static const Animation triangle =
+      Animation::create({{0, 1, 2}}, {{Vec3{0, 0, 0}, Vec3{1, 0, 0}, Vec3{0, 1, 0}}}).value();
+  return make_any_strategy(name, triangle, BihConfig{})->traces_own_time();
+}
+
 std::unique_ptr<Strategy> make_any_strategy(const std::string& name, const Animation& animation,
                                             const BihConfig& config) {
 #if BIHRT_WITH_EMBREE

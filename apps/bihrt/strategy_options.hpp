@@ -26,6 +26,10 @@ void add_strategy_options(CLI::App& command, StrategyOptions& options, bool with
 /// Throws a UserError unless `time` (the --time option) lies in [0, K-1]; NaN fails too.
 void check_time_in_animation(float time, const Animation& animation);
 
+/// Whether strategy `name` traces each ray at its own time (Strategy::traces_own_time), as
+/// motion blur needs: asked of one made over a one-triangle mesh.
+bool traces_own_time(const std::string& name);
+
 /// Makes the strategy `name` over `animation`; an unknown name or a failure is a UserError.
 std::unique_ptr<Strategy> make_any_strategy(const std::string& name, const Animation& animation,
                                             const BihConfig& config);

@@ -72,6 +72,8 @@ class Animation {
   BBox blend_positions(float time, std::span<Vec3> out) const;
   /// Vertex normals at global time T, blended and renormalised, into `out`.
   void blend_normals(float time, std::span<Vec3> out) const;
+  /// One vertex's normal at `at`, as blend_normals() gives it.
+  Vec3 blended_normal(std::uint32_t vertex, KeyframeTime at) const;
 
   BBox keyframe_bounds(std::size_t k) const;
   BBox union_bounds() const;

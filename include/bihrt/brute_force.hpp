@@ -28,6 +28,7 @@ class BruteForceStrategy final : public Strategy {
   explicit BruteForceStrategy(const Animation& animation);
 
   std::string_view name() const override { return "brute-force"; }
+  bool traces_own_time() const override { return true; }
   void prepare(float time) override;
   Hit intersect(const Ray& ray) const override;
   bool occluded(const Ray& ray) const override;

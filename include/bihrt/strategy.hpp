@@ -52,6 +52,11 @@ class Strategy {
   /// call it between frames.
   virtual void prepare(float time) = 0;
 
+  /// Whether a ray that carries its own time (Ray::time) meets the mesh at that time, as
+  /// motion blur needs: true for the keyframe-pair trees, brute force and embree-motion. The
+  /// others trace every ray against the mesh at the time they were prepared for.
+  virtual bool traces_own_time() const { return false; }
+
   /// Nearest hit of the ray in (tmin, tmax), or a Hit with found() false. Safe to call from
   /// many threads at once after prepare().
   virtual Hit intersect(const Ray& ray) const = 0;

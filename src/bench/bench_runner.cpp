@@ -172,7 +172,8 @@ struct Playback {
 
 // The row's per-frame figures from the playback with the median total time: one consistent
 // playback rather than medians of each figure taken from different ones.
-void fill_figures(std::span<const Playback> playbacks, std::size_t frames, BenchRow& row) {
+void fill_figures(std::span<const Playback> playbacks, std::size_t frames, int rays_per_pixel,
+                  BenchRow& row) {
   std::vector<std::size_t> order(playbacks.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
@@ -184,7 +185,7 @@ void fill_figures(std::span<const Playback> playbacks, std::size_t frames, Bench
   row.build_ms = median.prepare_ms / n;
   row.trace_ms = median.trace_ms / n;
   row.shade_ms = median.shade_ms / n;
-  const double primary_rays = double(row.width) * double(row.height) * n;
+  const double primary_rays = double(row.width) * double(row.height) * rays_per_pixel * n;
   row.mrays_per_s = median.trace_ms > 0.0 ? primary_rays / (median.trace_ms * 1000.0) : 0.0;
   row.nodes_built = median.nodes_built / n;
   row.sorted_fraction = median.sorted_fraction / n;
@@ -238,7 +239,8 @@ void play(Strategy& strategy, const PlayContext& context, FrameChecker& checker,
       advance(context.progress);
     }
   }
-  fill_figures(playbacks, frames, row);
+  fill_figures(playbacks, frames, renderer.motion_blurred() ? context.config.render.samples : 1,
+               row);
   if (counts.rays > 0) {
     row.nodes_per_ray = double(counts.nodes) / double(counts.rays);
     row.triangles_per_ray = double(counts.triangles) / double(counts.rays);
@@ -315,6 +317,10 @@ Result<void> run_size(const BenchScene& scene, const BenchSize& size,
     BenchRow& row = size_rows[i];
     row = blank_row(scene, size, names[i], times.size(), config);
     row.setup_ms = made[i].setup_ms;
+    if (made[i].strategy && renderer->motion_blurred() && !made[i].strategy->traces_own_time()) {
+      made[i].error = names[i] + " traces every ray at the frame's time: no motion blur";
+      made[i].strategy.reset();
+    }
     if (!made[i].strategy) {
       row.checksum_ok = false;
       row.failure = made[i].error;

@@ -32,6 +32,12 @@ Result<void> validate(const RenderOptions& options) {
                  " is negative"};
   if (options.ao_samples > 0 && !(options.ao_distance > 0.0f))
     return Error{"ambient occlusion distance must be positive"};
+  if (!(options.shutter >= 0.0f && options.shutter < kInfinity))
+    return Error{"shutter " + std::to_string(options.shutter) +
+                 " must be a finite time of 0 or more keyframes"};
+  if (options.samples < 1 || options.samples > kMaxSamplesPerPixel)
+    return Error{"samples per pixel " + std::to_string(options.samples) + " must be from 1 to " +
+                 std::to_string(kMaxSamplesPerPixel)};
   return {};
 }
 
@@ -96,6 +102,7 @@ Renderer::Renderer(const Animation& animation, const PinholeCamera& camera,
   prim_ids_.resize(first, kNoPrim);
   normals_.resize(animation.vertex_count());
   image_ = Image(width, height);
+  if (options.shutter > 0.0f) colour_sums_.resize(first);
   background_.resize(std::size_t(height));
   for (int y = 0; y < height; ++y) background_[std::size_t(y)] = background_colour(y, height);
 }
@@ -103,6 +110,45 @@ Renderer::Renderer(const Animation& animation, const PinholeCamera& camera,
 FrameStats Renderer::render(const Strategy& strategy, float time) {
   time_ = time;
   keyframe_time_ = animation_->locate(time);
+  sample_ = 0;
+  if (!motion_blurred()) return render_pass(strategy);
+
+  assert(strategy.traces_own_time() && "a strategy that sees each ray at its own time");
+  std::fill(colour_sums_.begin(), colour_sums_.end(), Vec3{0.0f});
+  FrameStats stats;
+  for (sample_ = 0; sample_ < options_.samples; ++sample_) {
+    const FrameStats pass = render_pass(strategy);
+    stats.trace_ms += pass.trace_ms;
+    stats.shade_ms += pass.shade_ms;
+    stats.rays += pass.rays;
+    stats.primary_hits += pass.primary_hits;
+    stats.checksum += pass.checksum;
+  }
+  const float scale = 1.0f / static_cast<float>(options_.samples);
+  const int width = image_.width();
+  for (int y = 0; y < image_.height(); ++y)
+    for (int x = 0; x < width; ++x)
+      image_.at(x, y) =
+          to_rgb8(colour_sums_[std::size_t(y) * std::size_t(width) + std::size_t(x)] * scale);
+  return stats;
+}
+
+float Renderer::sample_time(int x, int y, int sample, float time) const {
+  if (!motion_blurred()) return time;
+  // Stratified: sample s of N falls in the s-th N-th of the shutter, at a point that depends
+  // only on the pixel's block and the sample (the same on every run and any number of
+  // threads). One time per kBlock x kBlock block keeps a block's rays one packet: a
+  // keyframe-pair tree traces rays of one time together, and rays of as many times as pixels
+  // one by one, several times slower. Each pixel still sees N stratified times.
+  const int blocks_per_row = (image_.width() + kBlock - 1) / kBlock;
+  const auto block = static_cast<std::uint32_t>((y / kBlock) * blocks_per_row + x / kBlock);
+  const float jitter = hash_to_unit(block, static_cast<std::uint32_t>(sample), 2);
+  const float open =
+      (static_cast<float>(sample) + jitter) / static_cast<float>(options_.samples) - 0.5f;
+  return std::clamp(time + options_.shutter * open, 0.0f, animation_->duration());
+}
+
+FrameStats Renderer::render_pass(const Strategy& strategy) {
   FrameStats stats;
   const auto start = Clock::now();
   auto trace = [&](std::size_t tile, std::size_t slot) {
@@ -112,7 +158,8 @@ FrameStats Renderer::render(const Strategy& strategy, float time) {
   scheduler_->for_each_tile(tiles_.size(), trace);
   const auto traced = Clock::now();
 
-  animation_->blend_normals(time, normals_);
+  // Under motion blur each hit blends its own normals (surface_point).
+  if (!motion_blurred()) animation_->blend_normals(time_, normals_);
   auto shade = [&](std::size_t tile, std::size_t slot) {
     assert(slot < slots_.size());
     shade_tile(strategy, tile, slots_[slot]);
@@ -135,7 +182,9 @@ void Renderer::trace_tile(const Strategy& strategy, std::size_t index, Slot& slo
   const Tile& tile = tiles_[index];
   const std::size_t count = std::size_t(tile.width) * std::size_t(tile.height);
   std::size_t i = 0;
-  for_each_pixel(tile, [&](int x, int y) { slot.rays[i++] = camera_.primary_ray(x, y, time_); });
+  for_each_pixel(tile, [&](int x, int y) {
+    slot.rays[i++] = camera_.primary_ray(x, y, sample_time(x, y, sample_, time_));
+  });
   strategy.intersect_batch(std::span<const Ray>(slot.rays.data(), count),
                            std::span<Hit>(hits_.data() + tile.first, count));
 }
@@ -155,7 +204,7 @@ void Renderer::shade_tile(const Strategy& strategy, std::size_t index, Slot& slo
       ++tally.hits;
       slot.surfaces[surfaces++] = surface_point(x, y, *hit);
     } else {
-      image_.at(x, y) = background_[std::size_t(y)];
+      put_background(x, y);
     }
     ++hit;
   });
@@ -163,31 +212,55 @@ void Renderer::shade_tile(const Strategy& strategy, std::size_t index, Slot& slo
   if (options_.ao_samples > 0) trace_occlusion_rays(strategy, slot, surfaces, tally);
   for (std::size_t s = 0; s < surfaces; ++s) {
     const SurfacePoint& surface = slot.surfaces[s];
-    image_.at(surface.x, surface.y) = to_rgb8(shade(surface.terms));
+    put_colour(surface.x, surface.y, shade(surface.terms));
   }
 }
 
+void Renderer::put_colour(int x, int y, const Vec3& linear) {
+  if (!motion_blurred()) {
+    image_.at(x, y) = to_rgb8(linear);
+    return;
+  }
+  colour_sums_[std::size_t(y) * std::size_t(image_.width()) + std::size_t(x)] += linear;
+}
+
+void Renderer::put_background(int x, int y) {
+  if (!motion_blurred()) {
+    image_.at(x, y) = background_[std::size_t(y)];
+    return;
+  }
+  colour_sums_[std::size_t(y) * std::size_t(image_.width()) + std::size_t(x)] +=
+      to_linear(background_[std::size_t(y)]);
+}
+
 Renderer::SurfacePoint Renderer::surface_point(int x, int y, const Hit& hit) const {
-  const Ray ray = camera_.primary_ray(x, y, time_);
+  const float time = sample_time(x, y, sample_, time_);
+  const Ray ray = camera_.primary_ray(x, y, time);
   const Face& face = animation_->faces()[hit.prim];
   const auto facing_eye = [&](Vec3 n) { return dot(n, ray.direction) > 0.0f ? -n : n; };
   // Normals that cancel out (a fold in the mesh, a degenerate triangle) have no direction: look
   // at the eye instead.
   const auto or_towards_eye = [&](Vec3 n) { return dot(n, n) > 0.5f ? n : -ray.direction; };
 
-  // Only the three corners are blended: the whole mesh at T is the strategy's business.
-  const auto start = animation_->pair_start(keyframe_time_.pair);
-  const auto end = animation_->pair_end(keyframe_time_.pair);
-  const auto corner = [&](int k) { return lerp(start[face[k]], end[face[k]], keyframe_time_.t); };
+  // Only the three corners are blended: the whole mesh at the ray's time is the strategy's
+  // business.
+  const KeyframeTime at = motion_blurred() ? animation_->locate(time) : keyframe_time_;
+  const auto start = animation_->pair_start(at.pair);
+  const auto end = animation_->pair_end(at.pair);
+  const auto corner = [&](int k) { return lerp(start[face[k]], end[face[k]], at.t); };
+  const auto normal = [&](int k) {
+    return motion_blurred() ? animation_->blended_normal(face[k], at) : normals_[face[k]];
+  };
   const Vec3 c0 = corner(0);
   const Vec3 geometric =
       facing_eye(or_towards_eye(normalize(cross(corner(1) - c0, corner(2) - c0))));
-  const Vec3 smooth = normalize((1.0f - hit.u - hit.v) * normals_[face[0]] +
-                                hit.u * normals_[face[1]] + hit.v * normals_[face[2]]);
+  const Vec3 smooth =
+      normalize((1.0f - hit.u - hit.v) * normal(0) + hit.u * normal(1) + hit.v * normal(2));
 
   SurfacePoint surface;
   surface.x = x;
   surface.y = y;
+  surface.time = time;
   surface.normal = facing_eye(or_towards_eye(smooth));
   surface.geometric = geometric;
   // Offset along the geometric normal: the smooth one may point into a neighbouring triangle.
@@ -211,7 +284,7 @@ void Renderer::trace_shadow_rays(const Strategy& strategy, Slot& slot, std::size
       continue;
     }
     Ray& ray = slot.rays[rays];
-    ray = Ray{surface.origin, surface.to_light, 0.0f, 1.0f, time_};
+    ray = Ray{surface.origin, surface.to_light, 0.0f, 1.0f, surface.time};
     slot.owner[rays++] = static_cast<std::uint32_t>(s);
   }
   strategy.occluded_batch(std::span<const Ray>(slot.rays.data(), rays),
@@ -231,14 +304,15 @@ void Renderer::trace_occlusion_rays(const Strategy& strategy, Slot& slot, std::s
     for (std::size_t s = 0; s < count; ++s) {
       const SurfacePoint& surface = surfaces[s];
       const auto pixel = static_cast<std::uint32_t>(surface.y * width + surface.x);
-      const auto index = static_cast<std::uint32_t>(sample);
+      // Each motion-blur sample draws directions of its own.
+      const auto index = static_cast<std::uint32_t>(sample_ * options_.ao_samples + sample);
       Vec3 direction = cosine_hemisphere(surface.normal, hash_to_unit(pixel, index, 0),
                                          hash_to_unit(pixel, index, 1));
       // Around the smooth normal, part of the hemisphere lies below the triangle itself:
       // mirror such directions back above it rather than count the triangle as an occluder.
       const float below = dot(direction, surface.geometric);
       if (below < 0.0f) direction -= (2.0f * below) * surface.geometric;
-      slot.rays[s] = Ray{surface.origin, direction, 0.0f, occlusion_distance_, time_};
+      slot.rays[s] = Ray{surface.origin, direction, 0.0f, occlusion_distance_, surface.time};
     }
     strategy.occluded_batch(std::span<const Ray>(slot.rays.data(), count),
                             std::span<std::uint8_t>(slot.occluded.data(), count));

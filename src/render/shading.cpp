@@ -55,6 +55,14 @@ Rgb8 to_rgb8(const Vec3& linear) {
   return {to_channel(linear.x), to_channel(linear.y), to_channel(linear.z)};
 }
 
+Vec3 to_linear(Rgb8 colour) {
+  const auto channel = [](std::uint8_t c) {
+    const float display = static_cast<float>(c) / 255.0f;
+    return display * display;
+  };
+  return {channel(colour.r), channel(colour.g), channel(colour.b)};
+}
+
 float hash_to_unit(std::uint32_t pixel, std::uint32_t sample, std::uint32_t dimension) {
   const std::uint32_t h = mix32(mix32(mix32(pixel) ^ sample) + dimension * 0x9e3779b9U);
   // The top 24 bits fill a float's mantissa exactly, so the result is below 1.

@@ -132,6 +132,7 @@ class PrecomputedStrategy final : public Strategy {
   }
   /// O(1): only remembers which pair and local time rays without their own time use.
   void prepare(float time) override { prepared_ = animation_.locate(time); }
+  bool traces_own_time() const override { return true; }
   Hit intersect(const Ray& ray) const override;
   bool occluded(const Ray& ray) const override;
   void intersect_batch(std::span<const Ray> rays, std::span<Hit> hits) const override;

@@ -87,6 +87,7 @@ class EmbreeMotionStrategy final : public Strategy {
       const Animation& animation, const EmbreeBuildConfig& config = kEmbreeStatic);
 
   std::string_view name() const override { return "embree-motion"; }
+  bool traces_own_time() const override { return true; }
   void prepare(float time) override { prepared_ = animation_.locate(time); }
   Hit intersect(const Ray& ray) const override;
   bool occluded(const Ray& ray) const override;

@@ -39,7 +39,20 @@ struct RenderOptions {
   int tile_height = 16;
   unsigned threads = 0;  ///< 0: one per hardware thread
   SchedulerKind scheduler = SchedulerKind::tbb;
+  /// Motion blur: how long the shutter stays open, in keyframes, centred on the frame's time
+  /// T. Each primary ray then sees the mesh at a time of its own in [T - shutter/2,
+  /// T + shutter/2] (clamped to the animation), and so do the shadow and occlusion rays from
+  /// its hit; the strategy must trace rays at their own time (Strategy::traces_own_time).
+  /// 0: every ray at T, and the image is exactly the unblurred one.
+  float shutter = 0.0f;
+  /// Primary rays per pixel under an open shutter, their times stratified over it (one per
+  /// equal part, jittered within the part) and their colours averaged in linear light.
+  /// Without a shutter every sample would be the same ray, so one is traced.
+  int samples = 1;
 };
+
+/// Most samples per pixel a render takes.
+inline constexpr int kMaxSamplesPerPixel = 1024;
 
 /// What one render() call did, for `bihrt bench`.
 struct FrameStats {
@@ -67,8 +80,15 @@ class Renderer {
                                  const RenderOptions& options);
 
   /// Renders global time T through `strategy`, which the caller has already prepared for T
-  /// (so that building is timed apart from tracing). Every ray carries ray.time = T.
+  /// (so that building is timed apart from tracing). Every ray carries its time: T, or under
+  /// an open shutter its sample's time, and then `strategy` must traces_own_time().
   FrameStats render(const Strategy& strategy, float time);
+
+  /// Whether the shutter is open (RenderOptions::shutter > 0).
+  bool motion_blurred() const { return options_.shutter > 0.0f; }
+  /// The time the primary ray of pixel (x, y) in sample `sample` sees the mesh at, for a frame
+  /// at T: T itself without motion blur.
+  float sample_time(int x, int y, int sample, float time) const;
 
   /// The last frame.
   const Image& image() const { return image_; }
@@ -103,9 +123,10 @@ class Renderer {
   // A hit pixel being shaded.
   struct SurfacePoint {
     int x = 0, y = 0;
-    Vec3 origin;     // the hit point, offset so that secondary rays miss their own triangle
-    Vec3 normal;     // smooth (interpolated vertex normals), unit, facing the eye
-    Vec3 geometric;  // of the hit triangle at the frame's time, unit, facing the eye
+    float time = 0.0f;  // of the primary ray, which the secondary rays keep
+    Vec3 origin;        // the hit point, offset so that secondary rays miss their own triangle
+    Vec3 normal;        // smooth (interpolated vertex normals), unit, facing the eye
+    Vec3 geometric;     // of the hit triangle at the frame's time, unit, facing the eye
     Vec3 to_light;
     ShadingTerms terms;
   };
@@ -125,8 +146,13 @@ class Renderer {
 
   Renderer(const Animation& animation, const PinholeCamera& camera, const RenderOptions& options);
 
+  // One pass over the image: the primary rays of sample `sample_` and their shading.
+  FrameStats render_pass(const Strategy& strategy);
   void trace_tile(const Strategy& strategy, std::size_t tile, Slot& slot);
   void shade_tile(const Strategy& strategy, std::size_t tile, Slot& slot);
+  // A pixel's colour: into the image, or under motion blur added to its sum.
+  void put_colour(int x, int y, const Vec3& linear);
+  void put_background(int x, int y);
   SurfacePoint surface_point(int x, int y, const Hit& hit) const;
   void trace_shadow_rays(const Strategy& strategy, Slot& slot, std::size_t count,
                          TileTally& tally) const;
@@ -139,6 +165,7 @@ class Renderer {
   std::unique_ptr<TileScheduler> scheduler_;
   float time_ = 0.0f;
   KeyframeTime keyframe_time_;
+  int sample_ = 0;                   // the sample being traced, under motion blur
   float surface_offset_ = 0.0f;      // along the normal, relative to the scene size
   float occlusion_distance_ = 0.0f;  // in scene units
   Vec3 key_light_;
@@ -148,8 +175,9 @@ class Renderer {
   std::vector<TileTally> tallies_;
   std::vector<Hit> hits_;  // tile by tile, see Tile::first
   std::vector<std::uint32_t> prim_ids_;
-  std::vector<Vec3> normals_;     // vertex normals blended to the frame's time
-  std::vector<Rgb8> background_;  // per row: the gradient costs three divisions per pixel
+  std::vector<Vec3> normals_;      // vertex normals blended to the frame's time
+  std::vector<Rgb8> background_;   // per row: the gradient costs three divisions per pixel
+  std::vector<Vec3> colour_sums_;  // per pixel, row-major, in linear light (motion blur only)
   Image image_;
 };
 

@@ -37,6 +37,10 @@ Vec3 shade(const ShadingTerms& terms);
 /// Linear colour to 8 bits, clamped, with a square-root approximation of display gamma.
 Rgb8 to_rgb8(const Vec3& linear);
 
+/// The linear colour that to_rgb8() turns back into `colour`: for averaging an image's colours
+/// (motion blur's samples) where light adds up.
+Vec3 to_linear(Rgb8 colour);
+
 /// A uniform number in [0, 1) that depends only on its three arguments, so that a render is the
 /// same on every run and on any number of threads (a hash, not a sequence).
 float hash_to_unit(std::uint32_t pixel, std::uint32_t sample, std::uint32_t dimension);
