@@ -169,6 +169,25 @@ TEST(MotionBlur, StrategiesThatTraceOwnTimesGiveBruteForcesBlurredImage) {
                           unblurred->image().pixels().begin()));
 }
 
+TEST(MotionBlur, TheImageDoesNotDependOnTilesOrThreads) {
+  // Each pixel's sample times depend on the pixel alone, whichever tile and thread trace it.
+  const Animation cube = test::make_cube(3, {0.7f, 0.0f, 0.2f});
+  const CameraSpec camera = frame_bounds(cube.union_bounds(), 1.0f);
+  const auto strategy = prepared("precomputed", cube, 1.2f);
+  RenderOptions options = blurred(45, 38, 0.6f, 5);
+  auto reference = Renderer::create(cube, camera, options);
+  ASSERT_TRUE(reference);
+  reference->render(*strategy, 1.2f);
+  options.tile_width = 5;
+  options.tile_height = 7;
+  options.threads = 1;
+  auto other = Renderer::create(cube, camera, options);
+  ASSERT_TRUE(other);
+  other->render(*strategy, 1.2f);
+  EXPECT_TRUE(std::equal(reference->image().pixels().begin(), reference->image().pixels().end(),
+                         other->image().pixels().begin()));
+}
+
 TEST(MotionBlur, OnlyTheKeyframePairTreesAndBruteForceTraceRaysAtTheirOwnTime) {
   const Animation cube = test::make_cube(3, {0.5f, 0.0f, 0.0f});
   for (const std::string_view name : strategy_names()) {

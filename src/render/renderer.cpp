@@ -105,6 +105,8 @@ Renderer::Renderer(const Animation& animation, const PinholeCamera& camera,
   if (options.shutter > 0.0f) colour_sums_.resize(first);
   background_.resize(std::size_t(height));
   for (int y = 0; y < height; ++y) background_[std::size_t(y)] = background_colour(y, height);
+  if (options.shutter > 0.0f)
+    for (const Rgb8 colour : background_) background_linear_.push_back(to_linear(colour));
 }
 
 FrameStats Renderer::render(const Strategy& strategy, float time) {
@@ -182,8 +184,16 @@ void Renderer::trace_tile(const Strategy& strategy, std::size_t index, Slot& slo
   const Tile& tile = tiles_[index];
   const std::size_t count = std::size_t(tile.width) * std::size_t(tile.height);
   std::size_t i = 0;
+  // sample_time() is one time per block of the image: found once per block met.
+  float time = time_;
+  int block_x = -1, block_y = -1;
   for_each_pixel(tile, [&](int x, int y) {
-    slot.rays[i++] = camera_.primary_ray(x, y, sample_time(x, y, sample_, time_));
+    if (motion_blurred() && (x / kBlock != block_x || y / kBlock != block_y)) {
+      block_x = x / kBlock;
+      block_y = y / kBlock;
+      time = sample_time(x, y, sample_, time_);
+    }
+    slot.rays[i++] = camera_.primary_ray(x, y, time);
   });
   strategy.intersect_batch(std::span<const Ray>(slot.rays.data(), count),
                            std::span<Hit>(hits_.data() + tile.first, count));
@@ -230,7 +240,7 @@ void Renderer::put_background(int x, int y) {
     return;
   }
   colour_sums_[std::size_t(y) * std::size_t(image_.width()) + std::size_t(x)] +=
-      to_linear(background_[std::size_t(y)]);
+      background_linear_[std::size_t(y)];
 }
 
 Renderer::SurfacePoint Renderer::surface_point(int x, int y, const Hit& hit) const {

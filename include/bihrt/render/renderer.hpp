@@ -175,9 +175,10 @@ class Renderer {
   std::vector<TileTally> tallies_;
   std::vector<Hit> hits_;  // tile by tile, see Tile::first
   std::vector<std::uint32_t> prim_ids_;
-  std::vector<Vec3> normals_;      // vertex normals blended to the frame's time
-  std::vector<Rgb8> background_;   // per row: the gradient costs three divisions per pixel
-  std::vector<Vec3> colour_sums_;  // per pixel, row-major, in linear light (motion blur only)
+  std::vector<Vec3> normals_;            // vertex normals blended to the frame's time
+  std::vector<Rgb8> background_;         // per row: the gradient costs three divisions per pixel
+  std::vector<Vec3> colour_sums_;        // per pixel, row-major, in linear light (motion blur only)
+  std::vector<Vec3> background_linear_;  // background_ in linear light (motion blur only)
   Image image_;
 };
 
