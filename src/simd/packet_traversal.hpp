@@ -24,6 +24,7 @@
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <cassert>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -255,6 +256,7 @@ void traverse_packet(const Nodes& nodes, const Packet<L>& packet, typename L::Fl
       const M visit_near = L::mask_and(mask, L::less_equal(tnear, near_end));
       const M visit_far = L::mask_and(mask, L::less_equal(far_start, tfar));
       if (L::any(visit_near)) {
+        assert(!L::any(visit_far) || top < int(kMaxTraversalDepth));  // as in traverse_bih
         if (L::any(visit_far)) stack[top++] = {far_start, tfar, visit_far, far_child};
         index = near_child;
         tfar = near_end;

@@ -9,6 +9,7 @@
 // by value.
 #pragma once
 
+#include <cassert>
 #include <cmath>
 #include <cstdint>
 
@@ -111,6 +112,9 @@ void traverse_bih(const NodeSource& nodes, const BBox& bounds, const Ray& ray, f
       const bool visit_near = tnear <= near_end;
       const bool visit_far = far_start <= tfar;
       if (visit_near) {
+        // One push per level at most, and an empty-space cut pushes nothing (its empty side is
+        // never entered): a build within BihConfig::max_depth fits the stack.
+        assert(!visit_far || top < int(kMaxTraversalDepth));
         if (visit_far) stack[top++] = {far_child, far_start, tfar};
         index = near_child;
         tfar = near_end;
