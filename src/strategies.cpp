@@ -6,6 +6,7 @@
 #include "bihrt/bih/bih_strategies.hpp"
 #include "bihrt/bih/traversal.hpp"
 #include "bihrt/brute_force.hpp"
+#include "bihrt/still_parts.hpp"
 
 namespace bihrt {
 
@@ -24,14 +25,12 @@ std::string join_names(std::span<const std::string_view> names) {
   return joined;
 }
 
-Result<std::unique_ptr<Strategy>> make_strategy(std::string_view name, const Animation& animation,
-                                                const BihConfig& config) {
-  // Traversal keeps one stack entry per level of the tree it descends (traversal.hpp): a tree
-  // deeper than its stack would overflow it on the first ray that reaches the bottom.
-  if (config.max_depth > kMaxTraversalDepth)
-    return Error{"BIH max_depth " + std::to_string(config.max_depth) +
-                 " is deeper than the traversal stack (at most " +
-                 std::to_string(kMaxTraversalDepth) + ")"};
+namespace {
+
+/// The strategy `name` over the whole of `animation`.
+Result<std::unique_ptr<Strategy>> make_whole_strategy(std::string_view name,
+                                                      const Animation& animation,
+                                                      const BihConfig& config) {
   std::unique_ptr<Strategy> strategy;
   if (name == "eager") {
     strategy = std::make_unique<EagerStrategy>(animation, config);
@@ -54,6 +53,44 @@ Result<std::unique_ptr<Strategy>> make_strategy(std::string_view name, const Ani
                  ")"};
   }
   return strategy;
+}
+
+bool sets_still_part_apart(const BihConfig& config, std::size_t still, std::size_t triangles) {
+  if (still == 0 || still == triangles) return false;  // nothing still, or nothing moves
+  switch (config.still_parts) {
+    case StillParts::kTogether:
+      return false;
+    case StillParts::kApart:
+      return true;
+    case StillParts::kAuto:
+      break;
+  }
+  return double(still) >= kMinStillFraction * double(triangles);
+}
+
+}  // namespace
+
+Result<std::unique_ptr<Strategy>> make_strategy(std::string_view name, const Animation& animation,
+                                                const BihConfig& config) {
+  // Traversal keeps one stack entry per level of the tree it descends (traversal.hpp): a tree
+  // deeper than its stack would overflow it on the first ray that reaches the bottom.
+  if (config.max_depth > kMaxTraversalDepth)
+    return Error{"BIH max_depth " + std::to_string(config.max_depth) +
+                 " is deeper than the traversal stack (at most " +
+                 std::to_string(kMaxTraversalDepth) + ")"};
+  // The reference stays a plain loop over the whole mesh.
+  if (name == "brute-force" || config.still_parts == StillParts::kTogether)
+    return make_whole_strategy(name, animation, config);
+  const std::vector<std::uint32_t> still = still_triangles(animation);
+  if (!sets_still_part_apart(config, still.size(), animation.triangle_count()))
+    return make_whole_strategy(name, animation, config);
+  auto moving = moving_part(animation, still);
+  if (!moving) return moving.error();
+  auto part = std::make_unique<MovingPart>(std::move(moving).value());
+  auto inner = make_whole_strategy(name, part->animation, config);
+  if (!inner) return inner.error();
+  return std::unique_ptr<Strategy>(std::make_unique<StillPartsApartStrategy>(
+      animation, still, std::move(part), std::move(inner).value(), config));
 }
 
 }  // namespace bihrt

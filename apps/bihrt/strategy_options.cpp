@@ -1,6 +1,7 @@
 #include "strategy_options.hpp"
 
 #include <cstdio>
+#include <map>
 
 #include "bihrt/bih/traversal.hpp"
 #include "bihrt/strategies.hpp"
@@ -60,6 +61,17 @@ void add_strategy_options(CLI::App& command, StrategyOptions& options, bool with
                   "Only nodes of at least this many triangles get empty-space cuts")
       ->check(CLI::Range(1u, 1u << 20))
       ->capture_default_str();
+  const std::map<std::string, StillParts> still_parts = {{"auto", StillParts::kAuto},
+                                                         {"together", StillParts::kTogether},
+                                                         {"apart", StillParts::kApart}};
+  command
+      .add_option("--still-parts", options.bih.still_parts,
+                  "Triangles that do not move in any keyframe: apart (in one tree built once, "
+                  "the strategy following only the moving ones), together (the strategy "
+                  "follows the whole mesh), or auto (apart when at least half are still). "
+                  "Embree's strategies always take the whole mesh")
+      ->transform(CLI::CheckedTransformer(still_parts, CLI::ignore_case))
+      ->default_str("auto");
 }
 
 void check_time_in_animation(float time, const Animation& animation) {

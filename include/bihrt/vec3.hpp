@@ -72,10 +72,16 @@ inline bool is_finite(const Vec3& a) {
 }
 
 /// The blend of two keyframe positions at local time t in [0, 1].
-/// Written as (1-t)a + tb rather than a + t(b-a) so that t = 0 and t = 1 give a and b exactly;
-/// every strategy blends through this one function, so their blended triangles agree bit for bit.
+/// Written as (1-t)a + tb rather than a + t(b-a) so that t = 0 and t = 1 give a and b exactly,
+/// and a coordinate that is the same in both keyframes is kept as it is ((1-t)a + ta may be an
+/// ulp off a): a still vertex stays exactly still, so a tree built once over the still
+/// triangles (still_parts.hpp) tests the very triangles the blended mesh holds. Every strategy
+/// blends through this one function, so their blended triangles agree bit for bit.
+constexpr float lerp(float a, float b, float t) {
+  return a == b ? a : (1.0f - t) * a + t * b;
+}
 constexpr Vec3 lerp(const Vec3& a, const Vec3& b, float t) {
-  return (1.0f - t) * a + t * b;
+  return {lerp(a.x, b.x, t), lerp(a.y, b.y, t), lerp(a.z, b.z, t)};
 }
 
 }  // namespace bihrt

@@ -28,6 +28,14 @@ struct EmptySpaceCutConfig {
   std::uint32_t min_triangles = 5;
 };
 
+/// Whether make_strategy() traces an animation's still triangles in a tree of their own, built
+/// once (still_parts.hpp), and gives the strategy only the moving ones.
+enum class StillParts : std::uint8_t {
+  kAuto,      ///< apart when at least kMinStillFraction of the triangles are still
+  kTogether,  ///< never: the strategy sees the whole mesh
+  kApart,     ///< whenever some triangles are still and some move
+};
+
 struct BihConfig {
   /// A node with at most this many triangles becomes a leaf.
   std::uint32_t max_leaf_size = 4;
@@ -47,6 +55,7 @@ struct BihConfig {
   /// Precomputed trees only: store each clip plane at both keyframes of the pair and blend the
   /// two to the ray's time (keyframe_planes.hpp); off, the planes bound the union of both.
   bool keyframe_planes = true;
+  StillParts still_parts = StillParts::kAuto;
 };
 
 }  // namespace bihrt
