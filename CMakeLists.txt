@@ -15,7 +15,8 @@ option(BIHRT_BUILD_TESTS "Build the GoogleTest suite (run by ctest)" ${PROJECT_I
 option(BIHRT_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(BIHRT_NATIVE "Compile for this machine's CPU (-march=native); off: portable x86-64" OFF)
 option(BIHRT_WITH_EMBREE "Build the Intel Embree comparison backend" ${embree_FOUND})
-set(BIHRT_SANITIZE "" CACHE STRING "Build with a sanitizer: thread, address or undefined (empty: none)")
+set(BIHRT_SANITIZE "" CACHE STRING
+    "Build with sanitizers, as -fsanitize takes them: thread, or address,undefined (empty: none)")
 if(DEFINED ENV{CI})
   set(bihrt_werror_default ON)
 else()
@@ -46,8 +47,15 @@ if(BIHRT_NATIVE)
   target_compile_options(bihrt_machine INTERFACE -march=native)
 endif()
 if(BIHRT_SANITIZE)
-  add_compile_options(-fsanitize=${BIHRT_SANITIZE} -g)
+  # Line tables are all a sanitizer's stack trace needs, at a fraction of the compile time of -g.
+  add_compile_options(-fsanitize=${BIHRT_SANITIZE} -fno-omit-frame-pointer
+                      $<IF:$<CXX_COMPILER_ID:Clang>,-gline-tables-only,-g1>)
   add_link_options(-fsanitize=${BIHRT_SANITIZE})
+  # UndefinedBehaviorSanitizer only prints and carries on by default, so a test would pass
+  # through undefined behaviour; aborting at the first report makes it fail the test.
+  if(BIHRT_SANITIZE MATCHES "undefined|float-cast-overflow")
+    add_compile_options(-fno-sanitize-recover=all)
+  endif()
 endif()
 
 # The library: everything under src/ except optional components with their own target.

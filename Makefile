@@ -2,10 +2,13 @@
 # built-in animations; `make test` sets up, builds and runs every test.
 BUILD ?= build
 TSAN_BUILD ?= build-tsan
+ASAN_BUILD ?= build-asan
+# The sanitizer build uses clang: it compiles the sanitized tests in a third of GCC's time.
+CLANG_CXX ?= clang++-14
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release -DBIHRT_NATIVE=ON
 
-.PHONY: setup configure build demo test tsan clean
+.PHONY: setup configure build demo test tsan asan clean
 
 setup:
 	@bash scripts/setup.sh
@@ -29,8 +32,26 @@ tsan: setup
 	TSAN_OPTIONS="halt_on_error=1 suppressions=tests/tsan.supp" $(TSAN_BUILD)/bin/auto_strategy_test \
 	  --gtest_filter=AutoStrategy.CountsEveryRayWhenManyThreadsTraceAtOnce
 
+# Every test again under AddressSanitizer and UndefinedBehaviorSanitizer, in a build of their
+# own; the first report fails the test (-fno-sanitize-recover, halt_on_error).
+asan: setup
+	@cmake -S . -B $(ASAN_BUILD) -DCMAKE_CXX_COMPILER=$(CLANG_CXX) -DCMAKE_BUILD_TYPE=Release \
+	  -DBIHRT_SANITIZE=address,undefined -DBIHRT_BUILD_BENCH=OFF -DBIHRT_WITH_EMBREE=OFF > /dev/null
+	@cmake --build $(ASAN_BUILD) -j $(JOBS)
+	ASAN_OPTIONS="halt_on_error=1 detect_stack_use_after_return=1" \
+	  UBSAN_OPTIONS="halt_on_error=1 print_stacktrace=1" \
+	  ctest --test-dir $(ASAN_BUILD) --output-on-failure -j $(JOBS) -E '$(ASAN_EXCLUDE)'
+# Sanitized code runs 4-5x slower (BuiltinStrategies on this shared machine: the doll 76 s
+# against 15 plain, the hand 161 s against 39), so these are left to the plain run above: Ben
+# and the fairy against brute force (199 s and 352 s plain, so some 15 and 25 min sanitized) and
+# `bench --quick` end to end (25-55 s plain, over 270 s sanitized by GCC). The same code runs
+# sanitized on the doll and the hand, and the bench runner in the BenchRunner tests.
+# (ctest names a parameterised case "Suite.Test/param  # GetParam() = ...", hence no $.)
+ASAN_EXCLUDE ?= BuiltinStrategies\..*/(ben|fairy) |BenchCli\.QuickRunsEveryRow
+
 test: build tsan
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
+	@$(MAKE) --no-print-directory asan
 
 clean:
-	rm -rf $(BUILD) $(TSAN_BUILD)
+	rm -rf $(BUILD) $(TSAN_BUILD) $(ASAN_BUILD)

@@ -33,5 +33,9 @@ foreach(source IN LISTS bihrt_test_sources)
     # bench_test runs `bihrt bench --quick` end to end: about 25 s on two busy cores.
     set(bihrt_test_timeout 90)
   endif()
+  if(BIHRT_SANITIZE)
+    # Sanitized code runs several times slower (make asan: measured in README's Tests section).
+    math(EXPR bihrt_test_timeout "${bihrt_test_timeout} * 3")
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${bihrt_test_timeout})
 endforeach()
