@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <fstream>
 #include <initializer_list>
+#include <span>
 #include <vector>
 
 #include "temp_dir.hpp"
@@ -119,6 +120,22 @@ TEST(RayFile, ASizeThatIsNotAWholeNumberOfRaysIsAnError) {
   const auto rays = read_ray_file(write_bytes(dir, "short.bin", bytes));
   ASSERT_FALSE(rays);
   EXPECT_NE(rays.error().message.find("63"), std::string::npos) << rays.error().message;
+}
+
+TEST(RayFile, DecodesRaysHeldInMemoryAsTheFileReaderDoes) {
+  const std::span<const char> bytes(reinterpret_cast<const char*>(kTwoRays.data()),
+                                    kTwoRays.size());
+  const auto rays = decode_rays(bytes, "memory");
+  ASSERT_TRUE(rays) << rays.error().message;
+  ASSERT_EQ(rays->size(), 2u);
+  EXPECT_EQ((*rays)[0].origin.y, 2.0f);
+  EXPECT_EQ((*rays)[0].tmax, kInfinity);
+  EXPECT_EQ((*rays)[1].direction.x, -0.5f);
+  EXPECT_EQ((*rays)[1].tmax, 2.5f);
+  const auto short_by_one = decode_rays(bytes.first(bytes.size() - 1), "memory");
+  ASSERT_FALSE(short_by_one);
+  EXPECT_EQ(short_by_one.error().message.rfind("memory: size 63 bytes", 0), 0u)
+      << short_by_one.error().message;
 }
 
 TEST(RayFile, ADirectoryOrAMissingFileIsAnErrorNamingIt) {

@@ -43,9 +43,12 @@ void store_float(char* bytes, float value) {
 Result<std::vector<Ray>> read_ray_file(const std::filesystem::path& path) {
   auto read = detail::read_file_bytes(path);
   if (!read) return read.error();
-  const std::string& bytes = *read;
+  return decode_rays(*read, path.string());
+}
+
+Result<std::vector<Ray>> decode_rays(std::span<const char> bytes, std::string_view file_name) {
   if (bytes.size() % kRayRecordBytes != 0)
-    return error_at(path.string(), 0,
+    return error_at(std::string(file_name), 0,
                     "size " + std::to_string(bytes.size()) +
                         " bytes is not a multiple of 32 (8 float32 per ray: ox oy oz dx dy dz "
                         "tmin tmax)");

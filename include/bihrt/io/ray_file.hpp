@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include "bihrt/ray.hpp"
@@ -19,8 +20,13 @@ namespace bihrt {
 inline constexpr std::size_t kRayRecordBytes = 32;
 inline constexpr std::size_t kHitRecordBytes = 16;
 
-/// Reads a RAYS file. Errors: missing or unreadable file, a size that is not a multiple of 32.
+/// Reads a RAYS file (as decode_rays). Errors: missing or unreadable file, a size that is not a
+/// multiple of 32.
 Result<std::vector<Ray>> read_ray_file(const std::filesystem::path& path);
+
+/// Decodes the bytes of a RAYS file held in memory; `file_name` only names them in the error
+/// (a size that is not a multiple of 32). Values are taken as they are, NaN included.
+Result<std::vector<Ray>> decode_rays(std::span<const char> bytes, std::string_view file_name);
 
 /// Writes a HITS file atomically (whole or not at all).
 Result<void> write_hit_file(const std::filesystem::path& path, std::span<const Hit> hits);
