@@ -11,9 +11,15 @@
 #include <fstream>
 #include <initializer_list>
 #include <span>
+#include <string>
+#include <string_view>
 #include <vector>
 
+#include "bihrt/brute_force.hpp"
+#include "bihrt/strategies.hpp"
+#include "strategy_checks.hpp"
 #include "temp_dir.hpp"
+#include "test_scenes.hpp"
 
 namespace bihrt {
 namespace {
@@ -136,6 +142,52 @@ TEST(RayFile, DecodesRaysHeldInMemoryAsTheFileReaderDoes) {
   ASSERT_FALSE(short_by_one);
   EXPECT_EQ(short_by_one.error().message.rfind("memory: size 63 bytes", 0), 0u)
       << short_by_one.error().message;
+}
+
+// Found by fuzz/ray_file_fuzzer.cpp, two rays the trees missed and brute force hit on the unit
+// cube. Ray 0 starts just below y = 0 and goes down the z axis, drifting up in y by a subnormal
+// d.y; it reaches the top face at y > 0, but the trees took 1/d.y as infinity (the ray never
+// reaching y = 0). Ray 1 goes straight down at x = -2^-149, outside the cube by the smallest
+// float; the triangle test's weights round to zero there (a hit on the edge) while the plane
+// distances ruled the cube out. Read with zeros for their subnormal coordinates, both run
+// along a face of the cube, and every tree answers as brute force does.
+TEST(RayFile, SubnormalCoordinatesAreReadAsZerosAndEveryTreeAgreesWithBruteForce) {
+  constexpr Word kHalf = {0x00, 0x00, 0x00, 0x3F};           // 0.5f
+  constexpr Word kMinusOne = {0x00, 0x00, 0x80, 0xBF};       // -1.0f
+  constexpr Word kTinyBelow = {0x00, 0x69, 0x00, 0x80};      // -3.7667e-41f, subnormal
+  constexpr Word kSubnormalUp = {0xC2, 0x16, 0x01, 0x00};    // +9.9999e-41f
+  constexpr Word kSubnormalDown = {0xC2, 0x16, 0x01, 0x80};  // -9.9999e-41f
+  constexpr Word kSmallestBelow = {0x01, 0x00, 0x00, 0x80};  // -2^-149, the smallest float
+  const Bytes bytes =
+      concat({kHalf, kTinyBelow, kTwo, kSubnormalDown, kSubnormalUp, kMinusOne, kZero, kInf,  //
+              kSmallestBelow, kHalf, kTwo, kZero, kZero, kMinusOne, kZero, kInf});
+  const auto rays =
+      decode_rays(std::span(reinterpret_cast<const char*>(bytes.data()), bytes.size()), "rays");
+  ASSERT_TRUE(rays) << rays.error().message;
+  ASSERT_EQ(rays->size(), 2u);
+  const Ray& drifting = (*rays)[0];
+  EXPECT_EQ(drifting.origin.x, 0.5f);
+  EXPECT_EQ(drifting.origin.y, 0.0f);
+  EXPECT_TRUE(std::signbit(drifting.origin.y));
+  EXPECT_EQ(drifting.direction.x, 0.0f);
+  EXPECT_TRUE(std::signbit(drifting.direction.x));
+  EXPECT_EQ(drifting.direction.y, 0.0f);
+  EXPECT_FALSE(std::signbit(drifting.direction.y));
+  EXPECT_EQ(drifting.direction.z, -1.0f);
+  EXPECT_EQ((*rays)[1].origin.x, 0.0f);
+
+  const Animation cube = test::make_cube();
+  BruteForceStrategy reference(cube);
+  reference.prepare(0.0f);
+  const test::Answers want = test::answers_of(reference, *rays);
+  for (std::string_view name : test::kTreeStrategies) {
+    auto strategy = make_strategy(name, cube);
+    ASSERT_TRUE(strategy) << strategy.error().message;
+    (*strategy)->prepare(0.0f);
+    std::string first;
+    EXPECT_EQ(test::count_differences_from(**strategy, want, *rays, first), 0u)
+        << name << ": " << first;
+  }
 }
 
 TEST(RayFile, ADirectoryOrAMissingFileIsAnErrorNamingIt) {

@@ -1,6 +1,7 @@
 #include "bihrt/io/ray_file.hpp"
 
 #include <bit>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 
@@ -38,6 +39,18 @@ void store_float(char* bytes, float value) {
   store_word(bytes, std::bit_cast<std::uint32_t>(value));
 }
 
+// Subnormal coordinates are read as zeros of their sign ("denormals are zero", as renderers
+// run their floating-point units). Found by fuzz/ray_file_fuzzer.cpp, two ways for the trees to
+// miss what brute force hit: a subnormal direction component has no float reciprocal (1/d
+// overflows), so traversal took the ray as parallel to that axis while the triangle test
+// followed its slope into a box; and a subnormal origin offset from a vertex gives the triangle
+// test weights that round to zero in float (a hit on the edge) where the traversal's plane
+// distances, exact there, ruled the triangle's node out.
+float coordinate(const char* bytes) {
+  const float value = load_float(bytes);
+  return std::fpclassify(value) == FP_SUBNORMAL ? std::copysign(0.0f, value) : value;
+}
+
 }  // namespace
 
 Result<std::vector<Ray>> read_ray_file(const std::filesystem::path& path) {
@@ -55,8 +68,8 @@ Result<std::vector<Ray>> decode_rays(std::span<const char> bytes, std::string_vi
   std::vector<Ray> rays(bytes.size() / kRayRecordBytes);
   for (std::size_t i = 0; i < rays.size(); ++i) {
     const char* r = bytes.data() + i * kRayRecordBytes;
-    rays[i].origin = {load_float(r), load_float(r + 4), load_float(r + 8)};
-    rays[i].direction = {load_float(r + 12), load_float(r + 16), load_float(r + 20)};
+    rays[i].origin = {coordinate(r), coordinate(r + 4), coordinate(r + 8)};
+    rays[i].direction = {coordinate(r + 12), coordinate(r + 16), coordinate(r + 20)};
     rays[i].tmin = load_float(r + 24);
     rays[i].tmax = load_float(r + 28);
   }

@@ -25,7 +25,9 @@ inline constexpr std::size_t kHitRecordBytes = 16;
 Result<std::vector<Ray>> read_ray_file(const std::filesystem::path& path);
 
 /// Decodes the bytes of a RAYS file held in memory; `file_name` only names them in the error
-/// (a size that is not a multiple of 32). Values are taken as they are, NaN included.
+/// (a size that is not a multiple of 32). Values are taken as they are, NaN included, except
+/// that a subnormal origin or direction component is read as a zero of its sign: traversal and
+/// the triangle test would round it differently (src/io/ray_file.cpp).
 Result<std::vector<Ray>> decode_rays(std::span<const char> bytes, std::string_view file_name);
 
 /// Writes a HITS file atomically (whole or not at all).
