@@ -15,6 +15,7 @@ option(BIHRT_BUILD_TESTS "Build the GoogleTest suite (run by ctest)" ${PROJECT_I
 option(BIHRT_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(BIHRT_NATIVE "Compile for this machine's CPU (-march=native); off: portable x86-64" OFF)
 option(BIHRT_WITH_EMBREE "Build the Intel Embree comparison backend" ${embree_FOUND})
+option(BIHRT_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
 set(BIHRT_SANITIZE "" CACHE STRING
     "Build with sanitizers, as -fsanitize takes them: thread, or address,undefined (empty: none)")
 if(DEFINED ENV{CI})
@@ -56,6 +57,14 @@ if(BIHRT_SANITIZE)
   if(BIHRT_SANITIZE MATCHES "undefined|float-cast-overflow")
     add_compile_options(-fno-sanitize-recover=all)
   endif()
+endif()
+
+if(BIHRT_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "BIHRT_BUILD_FUZZERS needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Coverage instrumentation everywhere, the fuzzer's main() only in the fuzz targets.
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 # The library: everything under src/ except optional components with their own target.
@@ -107,6 +116,9 @@ if(BIHRT_BUILD_TESTS)
 endif()
 if(BIHRT_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(BIHRT_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 
 # Installation: headers, the library and a package config for find_package(bihrt).

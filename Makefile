@@ -3,12 +3,16 @@
 BUILD ?= build
 TSAN_BUILD ?= build-tsan
 ASAN_BUILD ?= build-asan
-# The sanitizer build uses clang: it compiles the sanitized tests in a third of GCC's time.
+FUZZ_BUILD ?= build-fuzz
+# How long `make fuzz` (and so `make test`) runs each fuzz target; shorten it for a quick check.
+FUZZ_SECONDS ?= 60
+# The sanitizer and fuzzer builds use clang: libFuzzer needs it, and it compiles the sanitized
+# tests in a third of GCC's time.
 CLANG_CXX ?= clang++-14
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release -DBIHRT_NATIVE=ON
 
-.PHONY: setup configure build demo test tsan asan clean
+.PHONY: setup configure build demo test tsan asan fuzz clean
 
 setup:
 	@bash scripts/setup.sh
@@ -49,9 +53,31 @@ asan: setup
 # (ctest names a parameterised case "Suite.Test/param  # GetParam() = ...", hence no $.)
 ASAN_EXCLUDE ?= BuiltinStrategies\..*/(ben|fairy) |BenchCli\.QuickRunsEveryRow
 
+# Each libFuzzer target in fuzz/ for FUZZ_SECONDS, from its seed corpus in fuzz/corpus/NAME/
+# (and its dictionary fuzz/NAME.dict, if any).
+# What a run adds to the corpus stays in $(FUZZ_BUILD)/corpus/NAME; an input that fails is
+# written to $(FUZZ_BUILD)/artifacts/ and fails the run.
+FUZZ_TARGETS = obj ray_file
+fuzz: setup
+	@cmake -S . -B $(FUZZ_BUILD) -DCMAKE_CXX_COMPILER=$(CLANG_CXX) -DCMAKE_BUILD_TYPE=Release \
+	  -DBIHRT_BUILD_FUZZERS=ON -DBIHRT_SANITIZE=address,undefined -DBIHRT_BUILD_TESTS=OFF \
+	  -DBIHRT_BUILD_APPS=OFF -DBIHRT_BUILD_BENCH=OFF -DBIHRT_WITH_EMBREE=OFF > /dev/null
+	@cmake --build $(FUZZ_BUILD) -j $(JOBS) $(FUZZ_TARGETS:%=--target %_fuzzer)
+	@mkdir -p $(FUZZ_BUILD)/artifacts
+	@set -e; for t in $(FUZZ_TARGETS); do \
+	  mkdir -p $(FUZZ_BUILD)/corpus/$$t; \
+	  echo "fuzz: $$t for $(FUZZ_SECONDS) s"; \
+	  dict=; if [ -f fuzz/$$t.dict ]; then dict=-dict=fuzz/$$t.dict; fi; \
+	  $(FUZZ_BUILD)/bin/$${t}_fuzzer -max_total_time=$(FUZZ_SECONDS) -timeout=10 -rss_limit_mb=2048 \
+	    $$dict -print_final_stats=1 -artifact_prefix=$(FUZZ_BUILD)/artifacts/$${t}- \
+	    $(FUZZ_BUILD)/corpus/$$t fuzz/corpus/$$t 2> $(FUZZ_BUILD)/$$t.log \
+	    || { tail -n 60 $(FUZZ_BUILD)/$$t.log; exit 1; }; \
+	  grep -E '^stat::number_of_executed_units|^#[0-9]+ *DONE' $(FUZZ_BUILD)/$$t.log || true; \
+	done
+
 test: build tsan
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
-	@$(MAKE) --no-print-directory asan
+	@$(MAKE) --no-print-directory asan fuzz
 
 clean:
-	rm -rf $(BUILD) $(TSAN_BUILD) $(ASAN_BUILD)
+	rm -rf $(BUILD) $(TSAN_BUILD) $(ASAN_BUILD) $(FUZZ_BUILD)
