@@ -34,5 +34,9 @@ foreach(source IN LISTS bihrt_test_sources)
     # 90 s beside other builds on the same two cores.
     set(bihrt_test_timeout 240)
   endif()
+  if(BIHRT_SANITIZE)
+    # Sanitized code runs several times slower (make asan: measured in README's Tests section).
+    math(EXPR bihrt_test_timeout "${bihrt_test_timeout} * 3")
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${bihrt_test_timeout})
 endforeach()
