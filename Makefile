@@ -46,12 +46,13 @@ asan: setup
 	  UBSAN_OPTIONS="halt_on_error=1 print_stacktrace=1" \
 	  ctest --test-dir $(ASAN_BUILD) --output-on-failure -j $(JOBS) -E '$(ASAN_EXCLUDE)'
 # Sanitized code runs 4-5x slower (BuiltinStrategies on this shared machine: the doll 76 s
-# against 15 plain, the hand 161 s against 39), so these are left to the plain run above: Ben
-# and the fairy against brute force (199 s and 352 s plain, so some 15 and 25 min sanitized) and
-# `bench --quick` end to end (25-55 s plain, over 270 s sanitized by GCC). The same code runs
-# sanitized on the doll and the hand, and the bench runner in the BenchRunner tests.
+# against 15 plain, the hand 161 s against 39), so these are left to the plain run above: the
+# hand, Ben and the fairy against brute force (39, 199 and 352 s plain, some 3, 15 and 25 min
+# sanitized) and `bench --quick` end to end (25-55 s plain, over 270 s sanitized by GCC). The
+# same code runs sanitized on the doll and on the small scenes of the other strategy tests, and
+# the bench runner in the BenchRunner tests; the whole make test stays near 25 minutes.
 # (ctest names a parameterised case "Suite.Test/param  # GetParam() = ...", hence no $.)
-ASAN_EXCLUDE ?= BuiltinStrategies\..*/(ben|fairy) |BenchCli\.QuickRunsEveryRow
+ASAN_EXCLUDE ?= BuiltinStrategies\..*/(hand|ben|fairy) |BenchCli\.QuickRunsEveryRow
 
 # Each libFuzzer target in fuzz/ for FUZZ_SECONDS, from its seed corpus in fuzz/corpus/NAME/
 # (and its dictionary fuzz/NAME.dict, if any).
