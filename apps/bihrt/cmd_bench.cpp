@@ -118,15 +118,11 @@ std::vector<std::string> parse_strategies(const std::string& text, bool motion_b
     }
     if (std::count(names.begin(), names.end(), name) > 1)
       throw UserError("--strategies item '" + name + "' is listed twice");
-    if (motion_blur && !traces_own_time(name)) {
-      std::string own;
-      for (const std::string& k : known)
-        if (traces_own_time(k)) own += (own.empty() ? "" : ", ") + k;
+    if (motion_blur && !traces_own_time(name))
       throw UserError("--strategies item '" + name +
                       "' traces every ray at the frame's time: with --shutter, choose among "
                       "those that trace each ray at its own (" +
-                      own + ")");
-    }
+                      own_time_strategy_names() + ")");
   }
   return names;
 }
@@ -169,10 +165,7 @@ BenchConfig make_config(const BenchCommand& command) {
   if (config.reps < 1) throw UserError("--reps must be at least 1");
   if (config.frames_per_key < 1) throw UserError("--frames-per-key must be at least 1");
   if (command.ao_samples < 0) throw UserError("--ao must not be negative");
-  if (!(command.shutter >= 0.0f && std::isfinite(command.shutter)))
-    throw UserError("--shutter must be a time of 0 or more keyframes");
-  if (command.samples < 1 || command.samples > kMaxSamplesPerPixel)
-    throw UserError("--spp must be from 1 to " + std::to_string(kMaxSamplesPerPixel));
+  check_motion_blur_options(command.shutter, command.samples);
   config.render.shadows = command.shadows;
   config.render.ao_samples = command.ao_samples;
   config.render.threads = command.threads;

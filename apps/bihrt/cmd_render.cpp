@@ -284,10 +284,7 @@ void run_render(const RenderCommand& command) {
   if (!(command.fov > 0.0f && command.fov < 180.0f))
     throw UserError("--fov must be between 0 and 180 degrees (exclusive)");
   if (command.fps < 1) throw UserError("--fps must be at least 1");
-  if (!(command.shutter >= 0.0f && std::isfinite(command.shutter)))
-    throw UserError("--shutter must be a time of 0 or more keyframes");
-  if (command.samples < 1 || command.samples > kMaxSamplesPerPixel)
-    throw UserError("--spp must be from 1 to " + std::to_string(kMaxSamplesPerPixel));
+  check_motion_blur_options(command.shutter, command.samples);
   std::optional<FrameNumber> number;
   if (animated) {
     const std::string pattern = command.out.empty() ? kDefaultFramePattern : command.out;
@@ -315,8 +312,8 @@ void run_render(const RenderCommand& command) {
   if (command.shutter > 0.0f && !strategy->traces_own_time())
     throw UserError("--shutter: strategy '" + command.strategy.strategy +
                     "' traces every ray at the frame's time; motion blur needs one that traces "
-                    "each ray at its own: precomputed, precomputed-sah, embree-motion or "
-                    "brute-force");
+                    "each ray at its own: " +
+                    own_time_strategy_names());
   RenderOptions options;
   options.width = size.width;
   options.height = size.height;

@@ -1,9 +1,11 @@
 #include "strategy_options.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <map>
 
 #include "bihrt/bih/traversal.hpp"
+#include "bihrt/render/renderer.hpp"
 #include "bihrt/strategies.hpp"
 #include "cli.hpp"
 #if BIHRT_WITH_EMBREE
@@ -87,6 +89,20 @@ bool traces_own_time(const std::string& name) {
   static const Animation triangle =
       Animation::create({{0, 1, 2}}, {{Vec3{0, 0, 0}, Vec3{1, 0, 0}, Vec3{0, 1, 0}}}).value();
   return make_any_strategy(name, triangle, BihConfig{})->traces_own_time();
+}
+
+std::string own_time_strategy_names() {
+  std::string names;
+  for (const std::string& name : all_strategy_names())
+    if (traces_own_time(name)) names += (names.empty() ? "" : ", ") + name;
+  return names;
+}
+
+void check_motion_blur_options(float shutter, int samples) {
+  if (!(shutter >= 0.0f && std::isfinite(shutter)))
+    throw UserError("--shutter must be a time of 0 or more keyframes");
+  if (samples < 1 || samples > kMaxSamplesPerPixel)
+    throw UserError("--spp must be from 1 to " + std::to_string(kMaxSamplesPerPixel));
 }
 
 std::unique_ptr<Strategy> make_any_strategy(const std::string& name, const Animation& animation,

@@ -30,6 +30,13 @@ void check_time_in_animation(float time, const Animation& animation);
 /// motion blur needs: asked of one made over a one-triangle mesh.
 bool traces_own_time(const std::string& name);
 
+/// "precomputed, precomputed-sah, ...": the strategies for which traces_own_time() holds.
+std::string own_time_strategy_names();
+
+/// Throws a UserError unless --shutter is a finite time >= 0 and --spp within the renderer's
+/// limits (RenderOptions::shutter, samples).
+void check_motion_blur_options(float shutter, int samples);
+
 /// Makes the strategy `name` over `animation`; an unknown name or a failure is a UserError.
 std::unique_ptr<Strategy> make_any_strategy(const std::string& name, const Animation& animation,
                                             const BihConfig& config);

@@ -135,8 +135,8 @@ FrameStats Renderer::render(const Strategy& strategy, float time) {
   return stats;
 }
 
-float Renderer::sample_time(int x, int y, int sample, float time) const {
-  if (!motion_blurred()) return time;
+float Renderer::sample_time(int x, int y) const {
+  if (!motion_blurred()) return time_;
   // Stratified: sample s of N falls in the s-th N-th of the shutter, at a point that depends
   // only on the pixel's block and the sample (the same on every run and any number of
   // threads). One time per kBlock x kBlock block keeps a block's rays one packet: a
@@ -144,10 +144,10 @@ float Renderer::sample_time(int x, int y, int sample, float time) const {
   // one by one, several times slower. Each pixel still sees N stratified times.
   const int blocks_per_row = (image_.width() + kBlock - 1) / kBlock;
   const auto block = static_cast<std::uint32_t>((y / kBlock) * blocks_per_row + x / kBlock);
-  const float jitter = hash_to_unit(block, static_cast<std::uint32_t>(sample), 2);
+  const float jitter = hash_to_unit(block, static_cast<std::uint32_t>(sample_), 2);
   const float open =
-      (static_cast<float>(sample) + jitter) / static_cast<float>(options_.samples) - 0.5f;
-  return std::clamp(time + options_.shutter * open, 0.0f, animation_->duration());
+      (static_cast<float>(sample_) + jitter) / static_cast<float>(options_.samples) - 0.5f;
+  return std::clamp(time_ + options_.shutter * open, 0.0f, animation_->duration());
 }
 
 FrameStats Renderer::render_pass(const Strategy& strategy) {
@@ -191,7 +191,7 @@ void Renderer::trace_tile(const Strategy& strategy, std::size_t index, Slot& slo
     if (motion_blurred() && (x / kBlock != block_x || y / kBlock != block_y)) {
       block_x = x / kBlock;
       block_y = y / kBlock;
-      time = sample_time(x, y, sample_, time_);
+      time = sample_time(x, y);
     }
     slot.rays[i++] = camera_.primary_ray(x, y, time);
   });
@@ -244,7 +244,7 @@ void Renderer::put_background(int x, int y) {
 }
 
 Renderer::SurfacePoint Renderer::surface_point(int x, int y, const Hit& hit) const {
-  const float time = sample_time(x, y, sample_, time_);
+  const float time = sample_time(x, y);
   const Ray ray = camera_.primary_ray(x, y, time);
   const Face& face = animation_->faces()[hit.prim];
   const auto facing_eye = [&](Vec3 n) { return dot(n, ray.direction) > 0.0f ? -n : n; };

@@ -86,9 +86,6 @@ class Renderer {
 
   /// Whether the shutter is open (RenderOptions::shutter > 0).
   bool motion_blurred() const { return options_.shutter > 0.0f; }
-  /// The time the primary ray of pixel (x, y) in sample `sample` sees the mesh at, for a frame
-  /// at T: T itself without motion blur.
-  float sample_time(int x, int y, int sample, float time) const;
 
   /// The last frame.
   const Image& image() const { return image_; }
@@ -146,6 +143,9 @@ class Renderer {
 
   Renderer(const Animation& animation, const PinholeCamera& camera, const RenderOptions& options);
 
+  // The time pixel (x, y)'s primary ray of sample `sample_` sees the mesh at: the frame's time
+  // without motion blur.
+  float sample_time(int x, int y) const;
   // One pass over the image: the primary rays of sample `sample_` and their shading.
   FrameStats render_pass(const Strategy& strategy);
   void trace_tile(const Strategy& strategy, std::size_t tile, Slot& slot);
