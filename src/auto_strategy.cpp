@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <functional>
 
 namespace bihrt {
@@ -15,30 +16,41 @@ std::int64_t now_ns() {
       .count();
 }
 
-AutoChoice other(AutoChoice choice) {
-  return choice == AutoChoice::kEager ? AutoChoice::kPrecomputed : AutoChoice::kEager;
-}
-
-const InnerEstimate& estimate_of(const AutoEstimates& estimates, AutoChoice choice) {
-  return choice == AutoChoice::kEager ? estimates.eager : estimates.precomputed;
-}
-
-InnerEstimate& estimate_of(AutoEstimates& estimates, AutoChoice choice) {
-  return choice == AutoChoice::kEager ? estimates.eager : estimates.precomputed;
-}
-
 void update(std::optional<double>& average, double sample, bool smoothed) {
   average = average && smoothed ? *average + kAutoSmoothing * (sample - *average) : sample;
 }
 
-// The first frames, while a cost is missing: the unmeasured one, or the one idle longer.
-AutoChoice explore(const AutoEstimates& estimates) {
-  const bool eager_known = predicted_frame_ms(estimates, AutoChoice::kEager).has_value();
-  const bool precomputed_known = estimates.precomputed.ms_per_ray.has_value();
-  if (eager_known != precomputed_known)
-    return eager_known ? AutoChoice::kPrecomputed : AutoChoice::kEager;
-  return estimates.eager.frames_idle > estimates.precomputed.frames_idle ? AutoChoice::kEager
-                                                                         : AutoChoice::kPrecomputed;
+// The cheapest predicted frame, if any strategy is measured.
+std::optional<AutoChoice> cheapest(const AutoEstimates& estimates) {
+  std::optional<AutoChoice> best;
+  for (const AutoChoice c : kAutoChoices) {
+    const auto ms = predicted_frame_ms(estimates, c);
+    if (ms && (!best || *ms < *predicted_frame_ms(estimates, *best))) best = c;
+  }
+  return best;
+}
+
+// The first frames, while a cost is missing: of the unmeasured ones worth a frame, the one
+// idle longest. A frame costs at least its prepare, so a strategy whose prepare alone costs
+// more than the cheapest predicted frame cannot win at this ray count, and is not served just
+// to learn what its rays cost.
+std::optional<AutoChoice> unmeasured(const AutoEstimates& estimates,
+                                     std::optional<AutoChoice> best) {
+  std::optional<AutoChoice> pick;
+  for (const AutoChoice c : kAutoChoices) {
+    if (predicted_frame_ms(estimates, c)) continue;
+    const std::optional<double>& prepare_ms = estimates[c].prepare_ms;
+    if (best && prepare_ms && *prepare_ms >= *predicted_frame_ms(estimates, *best)) continue;
+    if (!pick || estimates[c].frames_idle > estimates[*pick].frames_idle) pick = c;
+  }
+  return pick;
+}
+
+// The frames a loser predicted `ratio` times dearer than the best may idle before it is
+// measured again.
+double remeasure_period(double ratio) {
+  return std::min(double(kAutoRemeasureFrames) * std::max(ratio * ratio, 1.0),
+                  double(kAutoMaxRemeasureFrames));
 }
 
 // An atomic minimum or maximum (std::atomic has no fetch_min before C++26).
@@ -54,34 +66,115 @@ void update_extreme(std::atomic<std::int64_t>& extreme, std::int64_t value, Bett
 
 // ---- the decision ------------------------------------------------------------------------
 
-std::optional<double> predicted_frame_ms(const AutoEstimates& estimates, AutoChoice choice) {
-  const InnerEstimate& inner = estimate_of(estimates, choice);
-  if (!inner.ms_per_ray) return std::nullopt;
-  const double trace_ms = double(estimates.rays) * *inner.ms_per_ray;
-  if (choice == AutoChoice::kPrecomputed) return trace_ms;
-  if (!estimates.eager_build_ms) return std::nullopt;
-  return *estimates.eager_build_ms + trace_ms;
+std::string_view auto_choice_name(AutoChoice choice) {
+  switch (choice) {
+    case AutoChoice::kPrecomputed:
+      return "precomputed-sah";
+    case AutoChoice::kRefit:
+      return "refit";
+    case AutoChoice::kLazy:
+      return "lazy";
+    case AutoChoice::kEager:
+      break;
+  }
+  return "eager";
 }
 
-AutoChoice choose_auto_strategy(const AutoEstimates& estimates) {
-  const auto eager = predicted_frame_ms(estimates, AutoChoice::kEager);
-  const auto precomputed = predicted_frame_ms(estimates, AutoChoice::kPrecomputed);
-  if (!eager || !precomputed) return explore(estimates);
-  const AutoChoice best = *eager < *precomputed ? AutoChoice::kEager : AutoChoice::kPrecomputed;
-  const bool remeasure = estimate_of(estimates, other(best)).frames_idle >= kAutoRemeasureFrames;
-  return remeasure ? other(best) : best;
+std::optional<double> predicted_ms_per_ray(const AutoEstimates& estimates, AutoChoice choice) {
+  const InnerEstimate& inner = estimates[choice];
+  if (!inner.ms_per_ray || inner.frames_idle == 0 || !inner.successor) return inner.ms_per_ray;
+  const InnerEstimate& successor = estimates[*inner.successor];
+  if (!successor.ms_per_ray || !(inner.successor_ms_per_ray > 0.0)) return inner.ms_per_ray;
+  return *inner.ms_per_ray * (*successor.ms_per_ray / inner.successor_ms_per_ray);
+}
+
+std::optional<double> predicted_frame_ms(const AutoEstimates& estimates, AutoChoice choice) {
+  const std::optional<double> ms_per_ray = predicted_ms_per_ray(estimates, choice);
+  const std::optional<double>& prepare_ms = estimates[choice].prepare_ms;
+  if (!ms_per_ray || !prepare_ms) return std::nullopt;
+  return *prepare_ms + double(estimates.rays) * *ms_per_ray;
+}
+
+namespace {
+
+// decide_auto_strategy() without the predictions it reports.
+AutoDecision choose_among(const AutoEstimates& estimates) {
+  const std::optional<AutoChoice> known = cheapest(estimates);
+  if (const auto pick = unmeasured(estimates, known)) return {*pick, AutoReason::kExplore, {}};
+  const AutoChoice best = *known;
+  const double best_ms = *predicted_frame_ms(estimates, best);
+  // One re-measurement at a time: the best serves between any two.
+  if (estimates[best].frames_idle != 0) return {best, AutoReason::kCheapest, {}};
+  std::optional<AutoChoice> due;
+  for (const AutoChoice c : kAutoChoices) {
+    const auto ms = predicted_frame_ms(estimates, c);
+    if (c == best || !ms) continue;
+    const double ratio = best_ms > 0.0 && estimates[c].frames_measured > 1 ? *ms / best_ms : 1.0;
+    if (double(estimates[c].frames_idle) < remeasure_period(ratio)) continue;
+    if (!due || estimates[c].frames_idle > estimates[*due].frames_idle) due = c;
+  }
+  if (due) return {*due, AutoReason::kRemeasure, {}};
+  return {best, AutoReason::kCheapest, {}};
+}
+
+}  // namespace
+
+AutoDecision decide_auto_strategy(const AutoEstimates& estimates) {
+  AutoDecision decision = choose_among(estimates);
+  for (std::size_t i = 0; i < kAutoChoiceCount; ++i)
+    decision.predicted_ms[i] = predicted_frame_ms(estimates, kAutoChoices[i]);
+  return decision;
+}
+
+std::string describe(const AutoDecision& decision) {
+  static constexpr const char* kReasons[] = {"unmeasured", "cheapest", "re-measured"};
+  std::string text = std::string(auto_choice_name(decision.choice)) + " (" +
+                     kReasons[std::size_t(decision.reason)] + "; predicted ms:";
+  for (std::size_t i = 0; i < kAutoChoiceCount; ++i) {
+    char figure[32] = "?";
+    if (decision.predicted_ms[i])
+      std::snprintf(figure, sizeof figure, "%.2f", *decision.predicted_ms[i]);
+    text += std::string(i == 0 ? " " : ", ") + std::string(auto_choice_name(kAutoChoices[i])) +
+            " " + figure;
+  }
+  return text + ")";
 }
 
 void record_auto_frame(AutoEstimates& estimates, AutoChoice served, const FrameMeasurement& frame) {
-  InnerEstimate& inner = estimate_of(estimates, served);
-  InnerEstimate& idle = estimate_of(estimates, other(served));
+  InnerEstimate& inner = estimates[served];
   const bool consecutive = inner.frames_idle == 0;
+  std::optional<AutoChoice> previous;
+  for (const AutoChoice c : kAutoChoices) {
+    InnerEstimate& other = estimates[c];
+    if (c == served || other.frames_idle == kAutoNeverServed) continue;
+    if (other.frames_idle == 0) previous = c;
+    ++other.frames_idle;
+  }
   inner.frames_idle = 0;
-  if (idle.frames_idle != kAutoNeverServed) ++idle.frames_idle;
   // A frame without batch rays says nothing of the cost per ray.
-  if (frame.rays > 0) update(inner.ms_per_ray, frame.trace_ms / double(frame.rays), consecutive);
-  if (frame.build_ms) update(estimates.eager_build_ms, *frame.build_ms, consecutive);
+  if (frame.rays > 0) {
+    update(inner.ms_per_ray, frame.trace_ms / double(frame.rays), consecutive);
+    ++inner.frames_measured;
+  }
+  update(inner.prepare_ms, frame.prepare_ms, consecutive);
+  // Many more or fewer rays (a new image size): what the idle ones cost per ray was measured on
+  // other rays, so each is re-checked soon, as if measured once.
+  const double change = double(frame.rays) / double(std::max<std::size_t>(estimates.rays, 1));
+  if (estimates.rays > 0 && frame.rays > 0 &&
+      (change > kAutoRaysChange || change < 1.0 / kAutoRaysChange))
+    for (const AutoChoice c : kAutoChoices)
+      if (c != served) estimates[c].frames_measured = std::min(estimates[c].frames_measured, 1u);
   estimates.rays = frame.rays;
+  // A hand-over: each of the two is from now on scaled by the other's cost per ray.
+  if (previous && inner.ms_per_ray) {
+    InnerEstimate& before = estimates[*previous];
+    before.successor = served;
+    before.successor_ms_per_ray = *inner.ms_per_ray;
+    if (before.ms_per_ray) {
+      inner.successor = *previous;
+      inner.successor_ms_per_ray = *before.ms_per_ray;
+    }
+  }
 }
 
 // ---- the frame's tally -------------------------------------------------------------------
@@ -135,35 +228,66 @@ BihConfig with_sah(BihConfig config) {
 }  // namespace
 
 AutoStrategy::AutoStrategy(const Animation& animation, const BihConfig& config)
-    : eager_(animation, config), precomputed_(animation, with_sah(config)) {
-  // Eager's first build allocates all its storage, which costs ten times a rebuild; done here,
-  // it belongs to the setup instead of skewing the first measurement of eager's build.
+    : eager_(animation, config),
+      refit_(animation, config),
+      lazy_(animation, config),
+      precomputed_(animation, with_sah(config)) {
+  // A first build allocates all of a strategy's storage, which costs ten times a rebuild; done
+  // here, it belongs to the setup instead of skewing the first measurement.
   const auto start = Clock::now();
-  eager_.prepare(0.0f);
+  for (const AutoChoice c : {AutoChoice::kEager, AutoChoice::kRefit, AutoChoice::kLazy})
+    inner(c).prepare(0.0f);
+  // The next ones are a frame's, which tells from the start that a strategy costing more to
+  // prepare than another's whole frame need not be tried (decide_auto_strategy()); the fastest
+  // of a few, as a busy core may slow any one.
+  constexpr int kTimedPrepares = 3;
+  for (const AutoChoice c : kAutoChoices)
+    for (int k = 0; k < kTimedPrepares; ++k) {
+      const auto prepare_start = Clock::now();
+      inner(c).prepare(0.0f);
+      const double ms =
+          std::chrono::duration<double, std::milli>(Clock::now() - prepare_start).count();
+      estimates_[c].prepare_ms = std::min(estimates_[c].prepare_ms.value_or(ms), ms);
+    }
   warm_up_ms_ = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+Strategy& AutoStrategy::inner(AutoChoice choice) {
+  switch (choice) {
+    case AutoChoice::kPrecomputed:
+      return precomputed_;
+    case AutoChoice::kRefit:
+      return refit_;
+    case AutoChoice::kLazy:
+      return lazy_;
+    case AutoChoice::kEager:
+      break;
+  }
+  return eager_;
+}
+
+std::size_t AutoStrategy::memory_bytes() const {
+  return eager_.memory_bytes() + refit_.memory_bytes() + lazy_.memory_bytes() +
+         precomputed_.memory_bytes();
 }
 
 void AutoStrategy::prepare(float time) {
   FrameMeasurement frame = tally_.take();
   if (served_) {
-    frame.build_ms = pending_build_ms_;
+    frame.prepare_ms = pending_prepare_ms_;
     record_auto_frame(estimates_, *served_, frame);
   }
-  serve(choose_auto_strategy(estimates_), time);
+  decision_ = decide_auto_strategy(estimates_);
+  serve(decision_.choice, time);
 }
 
 void AutoStrategy::serve(AutoChoice choice, float time) {
   served_ = choice;
-  pending_build_ms_.reset();
-  if (choice == AutoChoice::kPrecomputed) {
-    precomputed_.prepare(time);
-    serving_ = &precomputed_;
-    return;
-  }
+  Strategy& chosen = inner(choice);
   const auto start = Clock::now();
-  eager_.prepare(time);
-  pending_build_ms_ = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-  serving_ = &eager_;
+  chosen.prepare(time);
+  pending_prepare_ms_ = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+  serving_ = &chosen;
 }
 
 void AutoStrategy::intersect_batch(std::span<const Ray> rays, std::span<Hit> hits) const {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <string>
@@ -28,7 +29,7 @@ TEST(AutoStrategy, MatchesBruteForceWhicheverStrategyServes) {
   AutoStrategy strategy(soup, {});
   std::vector<std::string> served;
   std::uint32_t seed = 1;
-  for (float time : {0.0f, 0.37f, 1.5f, 2.999f, 4.0f, 3.2f}) {
+  for (float time : {0.0f, 0.37f, 1.5f, 2.999f, 4.0f, 3.2f, 0.8f}) {
     strategy.prepare(time);
     served.emplace_back(strategy.serving());
     const auto rays = test::make_test_rays(soup, time, 3000, seed++);
@@ -48,14 +49,19 @@ TEST(AutoStrategy, MatchesBruteForceWhicheverStrategyServes) {
     // The single-ray calls forward to the same strategy.
     const auto single = test::compare_hits(soup, time, strategy, rays, expected);
     EXPECT_TRUE(single.perfect()) << served.back() << ": " << single.first_failure;
-    // Counters are the serving strategy's: only eager builds nodes per frame.
-    EXPECT_EQ(strategy.frame_counters().nodes_built > 0, served.back() == "eager");
+    // Counters are the serving strategy's: eager builds every node, precomputed none.
+    if (served.back() == "eager") {
+      EXPECT_GT(strategy.frame_counters().nodes_built, 0u);
+    }
+    if (served.back() == "precomputed-sah") {
+      EXPECT_EQ(strategy.frame_counters().nodes_built, 0u);
+    }
   }
-  // Exploration serves each once before any comparison: precomputed first (it builds nothing),
-  // then eager, so both branches above have been checked.
-  ASSERT_GE(served.size(), 2u);
-  EXPECT_EQ(served[0], "precomputed-sah");
-  EXPECT_EQ(served[1], "eager");
+  // Exploration serves each once before any comparison, in kAutoChoices' order (the one that
+  // builds least first), so every inner strategy has been checked above.
+  ASSERT_GE(served.size(), kAutoChoiceCount);
+  for (std::size_t i = 0; i < kAutoChoiceCount; ++i)
+    EXPECT_EQ(served[i], auto_choice_name(kAutoChoices[i]));
 }
 
 TEST(AutoStrategy, MeasuresTheBatchCallsOfEachFrame) {
@@ -71,7 +77,7 @@ TEST(AutoStrategy, MeasuresTheBatchCallsOfEachFrame) {
   const auto rays = test::make_test_rays(soup, 0.5f, 2000, 9);
   std::vector<Hit> hits(rays.size());
   std::vector<std::uint8_t> occluded(rays.size());
-  for (int frame = 0; frame < 2; ++frame) {
+  for (std::size_t frame = 0; frame < kAutoChoiceCount; ++frame) {
     strategy.prepare(0.5f);
     strategy.intersect_batch(rays, hits);
     strategy.occluded_batch(std::span(rays).first(500), std::span(occluded).first(500));
@@ -80,16 +86,19 @@ TEST(AutoStrategy, MeasuresTheBatchCallsOfEachFrame) {
   strategy.prepare(0.5f);
   const AutoEstimates& e = strategy.estimates();
   EXPECT_EQ(e.rays, rays.size() + 500);
-  ASSERT_TRUE(e.eager.ms_per_ray && e.precomputed.ms_per_ray && e.eager_build_ms);
-  EXPECT_GT(*e.eager.ms_per_ray, 0.0);
-  EXPECT_GT(*e.precomputed.ms_per_ray, 0.0);
-  EXPECT_GT(*e.eager_build_ms, 0.0);
-  EXPECT_EQ(strategy.memory_bytes(), [&] {
+  for (const AutoChoice c : kAutoChoices) {
+    ASSERT_TRUE(e[c].ms_per_ray && e[c].prepare_ms) << auto_choice_name(c);
+    EXPECT_GT(*e[c].ms_per_ray, 0.0) << auto_choice_name(c);
+    EXPECT_GE(*e[c].prepare_ms, 0.0) << auto_choice_name(c);
+  }
+  EXPECT_GT(*e[AutoChoice::kEager].prepare_ms, 0.0) << "a rebuild takes time";
+  // It holds all four: at least eager's tree twice (eager's, refit's) and the pair trees.
+  EXPECT_GT(strategy.memory_bytes(), [&] {
     EagerStrategy eager(soup, {});
     eager.prepare(0.5f);
     BihConfig sah;
     sah.heuristic = SplitHeuristic::kSah;
-    return eager.memory_bytes() + PrecomputedStrategy(soup, sah).memory_bytes();
+    return 2 * eager.memory_bytes() + PrecomputedStrategy(soup, sah).memory_bytes();
   }());
 }
 
@@ -119,152 +128,279 @@ TEST(AutoStrategy, CountsEveryRayWhenManyThreadsTraceAtOnce) {
 
 // --- the decision on made-up costs ----------------------------------------------------------
 
-// Roughly fairy on two cores (README's table): a 5 ms build, then eager traces a little faster
-// per ray than the SAH keyframe-pair trees. The crossover is 5 / 0.2e-4 = 250,000 rays.
-constexpr double kBuildMs = 5.0;
-constexpr double kEagerMsPerRay = 1.6e-4;
-constexpr double kPrecomputedMsPerRay = 1.8e-4;
-constexpr std::size_t kCrossoverRays = 250'000;
+/// A strategy's true costs: prepare(T), then each ray.
+struct Costs {
+  double prepare_ms = 0.0;
+  double ms_per_ray = 0.0;
+  double frame_ms(std::size_t rays) const { return prepare_ms + double(rays) * ms_per_ray; }
+};
+using AllCosts = std::array<Costs, kAutoChoiceCount>;  // in kAutoChoices' order
 
-AutoEstimates measured(std::size_t rays) {
+// Roughly the fairy on two cores: precomputed prepares nothing and traces slowest, lazy
+// prepares little and its rays pay for what they build, refit updates its tree in 2 ms, eager
+// rebuilds in 5 ms and traces fastest. Each is the cheapest over a range of ray counts:
+// precomputed below 100,000, lazy to 214,286, refit to 375,000, eager above.
+constexpr AllCosts kCosts = {{{0.0, 1.8e-4}, {2.0, 1.68e-4}, {0.5, 1.75e-4}, {5.0, 1.6e-4}}};
+
+const Costs& costs_of(const AllCosts& costs, AutoChoice c) {
+  return costs[std::size_t(c)];
+}
+
+/// Estimates that know `costs` exactly, each strategy `idle` frames idle.
+AutoEstimates measured(std::size_t rays, const AllCosts& costs = kCosts, std::uint32_t idle = 1) {
   AutoEstimates e;
-  e.eager = {kEagerMsPerRay, 1};
-  e.precomputed = {kPrecomputedMsPerRay, 0};
-  e.eager_build_ms = kBuildMs;
+  for (const AutoChoice c : kAutoChoices) {
+    e[c].ms_per_ray = costs_of(costs, c).ms_per_ray;
+    e[c].prepare_ms = costs_of(costs, c).prepare_ms;
+    e[c].frames_idle = idle;
+    e[c].frames_measured = 2;
+  }
   e.rays = rays;
   return e;
 }
 
-TEST(AutoDecision, PredictsBuildPlusTracingForEagerAndTracingAloneForPrecomputed) {
+TEST(AutoDecision, PredictsPreparePlusTracing) {
   const AutoEstimates e = measured(1000);
-  EXPECT_DOUBLE_EQ(*predicted_frame_ms(e, AutoChoice::kEager), kBuildMs + 1000 * kEagerMsPerRay);
-  EXPECT_DOUBLE_EQ(*predicted_frame_ms(e, AutoChoice::kPrecomputed), 1000 * kPrecomputedMsPerRay);
-  AutoEstimates unbuilt = e;
-  unbuilt.eager_build_ms.reset();
-  EXPECT_FALSE(predicted_frame_ms(unbuilt, AutoChoice::kEager));
+  for (const AutoChoice c : kAutoChoices)
+    EXPECT_DOUBLE_EQ(*predicted_frame_ms(e, c), costs_of(kCosts, c).frame_ms(1000));
+  AutoEstimates unprepared = e;
+  unprepared[AutoChoice::kRefit].prepare_ms.reset();
+  EXPECT_FALSE(predicted_frame_ms(unprepared, AutoChoice::kRefit));
   EXPECT_FALSE(predicted_frame_ms(AutoEstimates{}, AutoChoice::kPrecomputed));
 }
 
-TEST(AutoDecision, FewRaysPickPrecomputedAndManyPickEager) {
-  EXPECT_EQ(choose_auto_strategy(measured(0)), AutoChoice::kPrecomputed);
-  EXPECT_EQ(choose_auto_strategy(measured(40'000)), AutoChoice::kPrecomputed);
-  EXPECT_EQ(choose_auto_strategy(measured(kCrossoverRays - 1000)), AutoChoice::kPrecomputed);
-  EXPECT_EQ(choose_auto_strategy(measured(kCrossoverRays + 1000)), AutoChoice::kEager);
-  EXPECT_EQ(choose_auto_strategy(measured(640'000)), AutoChoice::kEager);
+TEST(AutoDecision, EachWinsItsRangeOfRayCounts) {
+  const auto choice = [](std::size_t rays) { return decide_auto_strategy(measured(rays)); };
+  EXPECT_EQ(choice(0).choice, AutoChoice::kPrecomputed);
+  EXPECT_EQ(choice(40'000).choice, AutoChoice::kPrecomputed);
+  EXPECT_EQ(choice(99'000).choice, AutoChoice::kPrecomputed);
+  EXPECT_EQ(choice(101'000).choice, AutoChoice::kLazy);
+  EXPECT_EQ(choice(200'000).choice, AutoChoice::kLazy);
+  EXPECT_EQ(choice(230'000).choice, AutoChoice::kRefit);
+  EXPECT_EQ(choice(370'000).choice, AutoChoice::kRefit);
+  EXPECT_EQ(choice(380'000).choice, AutoChoice::kEager);
+  EXPECT_EQ(choice(640'000).choice, AutoChoice::kEager);
+  EXPECT_EQ(choice(640'000).reason, AutoReason::kCheapest);
   // Trees that trace faster per ray and build nothing win at any ray count.
-  AutoEstimates faster = measured(10'000'000);
-  faster.precomputed.ms_per_ray = kEagerMsPerRay * 0.9;
-  EXPECT_EQ(choose_auto_strategy(faster), AutoChoice::kPrecomputed);
+  AllCosts faster = kCosts;
+  faster[0].ms_per_ray = 1.5e-4;
+  EXPECT_EQ(decide_auto_strategy(measured(10'000'000, faster)).choice, AutoChoice::kPrecomputed);
 }
 
-TEST(AutoDecision, ExploresWhatIsUnmeasuredAlternatingWhileBothAre) {
+TEST(AutoDecision, ExploresWhatIsUnmeasuredOneAfterAnother) {
   AutoEstimates none;
-  EXPECT_EQ(choose_auto_strategy(none), AutoChoice::kPrecomputed);
-  none.precomputed.frames_idle = 0;  // it served a frame without batch rays
-  EXPECT_EQ(choose_auto_strategy(none), AutoChoice::kEager);
-  none.eager.frames_idle = 0;
-  none.precomputed.frames_idle = 1;
+  for (const AutoChoice c : kAutoChoices) {
+    const AutoDecision d = decide_auto_strategy(none);
+    EXPECT_EQ(d.choice, c);
+    EXPECT_EQ(d.reason, AutoReason::kExplore);
+    // It served a frame without batch rays: still unmeasured, but now the latest served.
+    for (InnerEstimate& inner : none.inner)
+      if (inner.frames_idle != kAutoNeverServed) ++inner.frames_idle;
+    none[c].frames_idle = 0;
+  }
+  // All served, none measured: the one idle longest.
   EXPECT_EQ(choose_auto_strategy(none), AutoChoice::kPrecomputed);
 
-  // A ray count that favours the measured one does not stop the other's first measurement.
+  // A ray count that favours the measured ones does not stop another's first measurement.
   AutoEstimates no_eager = measured(10);
-  no_eager.eager = {};
-  no_eager.eager_build_ms.reset();
+  no_eager[AutoChoice::kEager] = {};
   EXPECT_EQ(choose_auto_strategy(no_eager), AutoChoice::kEager);
-  AutoEstimates eager_traced_but_unbuilt = measured(10);
-  eager_traced_but_unbuilt.eager_build_ms.reset();
-  EXPECT_EQ(choose_auto_strategy(eager_traced_but_unbuilt), AutoChoice::kEager);
+  AutoEstimates lazy_traced_but_unprepared = measured(10);
+  lazy_traced_but_unprepared[AutoChoice::kLazy].prepare_ms.reset();
+  EXPECT_EQ(choose_auto_strategy(lazy_traced_but_unprepared), AutoChoice::kLazy);
   AutoEstimates no_precomputed = measured(10'000'000);
-  no_precomputed.precomputed = {};
+  no_precomputed[AutoChoice::kPrecomputed] = {};
   EXPECT_EQ(choose_auto_strategy(no_precomputed), AutoChoice::kPrecomputed);
 }
 
-TEST(AutoDecision, RemeasuresTheLoserOnSchedule) {
-  AutoEstimates few = measured(1000);
-  few.precomputed.frames_idle = 0;
-  few.eager.frames_idle = kAutoRemeasureFrames - 1;
-  EXPECT_EQ(choose_auto_strategy(few), AutoChoice::kPrecomputed);
-  few.eager.frames_idle = kAutoRemeasureFrames;
-  EXPECT_EQ(choose_auto_strategy(few), AutoChoice::kEager);
+TEST(AutoDecision, DoesNotTryWhatCannotWin) {
+  // Only precomputed measured (1000 rays: 0.18 ms a frame); the others' prepare alone is known.
+  AutoEstimates e = measured(1000);
+  for (const AutoChoice c : {AutoChoice::kRefit, AutoChoice::kLazy, AutoChoice::kEager}) {
+    e[c] = InnerEstimate{};
+    e[c].prepare_ms = costs_of(kCosts, c).prepare_ms;
+  }
+  e[AutoChoice::kPrecomputed].frames_idle = 0;
+  // Refit's 2 ms, lazy's 0.5 and eager's 5 each exceed precomputed's whole frame.
+  EXPECT_EQ(decide_auto_strategy(e).choice, AutoChoice::kPrecomputed);
+  EXPECT_EQ(decide_auto_strategy(e).reason, AutoReason::kCheapest);
+  // At 100,000 rays (18 ms) every one of them might win: tried in turn.
+  e.rays = 100'000;
+  EXPECT_EQ(decide_auto_strategy(e).choice, AutoChoice::kRefit);
+  EXPECT_EQ(decide_auto_strategy(e).reason, AutoReason::kExplore);
+  // Between: only lazy might.
+  e.rays = 10'000;  // 1.8 ms
+  EXPECT_EQ(decide_auto_strategy(e).choice, AutoChoice::kLazy);
+}
 
-  AutoEstimates many = measured(1'000'000);
-  many.eager.frames_idle = 0;
-  many.precomputed.frames_idle = kAutoRemeasureFrames - 1;
-  EXPECT_EQ(choose_auto_strategy(many), AutoChoice::kEager);
-  many.precomputed.frames_idle = kAutoRemeasureFrames;
-  EXPECT_EQ(choose_auto_strategy(many), AutoChoice::kPrecomputed);
+TEST(AutoDecision, RemeasuresALoserSoonerTheCloserItIs) {
+  // 90,000 rays: precomputed 16.2 ms, lazy 16.25 (a close call: due after 16.1 frames idle),
+  // refit 17.12 (ratio 1.057: after 17.9), eager 19.4 (1.198: after 22.9).
+  AutoEstimates e = measured(90'000, kCosts, 16);
+  e[AutoChoice::kPrecomputed].frames_idle = 0;
+  EXPECT_EQ(decide_auto_strategy(e).choice, AutoChoice::kPrecomputed);
+  e[AutoChoice::kLazy].frames_idle = 17;
+  EXPECT_EQ(decide_auto_strategy(e).choice, AutoChoice::kLazy);
+  EXPECT_EQ(decide_auto_strategy(e).reason, AutoReason::kRemeasure);
+  e[AutoChoice::kLazy].frames_idle = 0;
+  e[AutoChoice::kEager].frames_idle = 22;
+  EXPECT_EQ(decide_auto_strategy(e).choice, AutoChoice::kPrecomputed);
+  e[AutoChoice::kEager].frames_idle = 23;
+  EXPECT_EQ(decide_auto_strategy(e).choice, AutoChoice::kEager);
+  // Of several due, the one idle longest.
+  e[AutoChoice::kRefit].frames_idle = 24;
+  EXPECT_EQ(decide_auto_strategy(e).choice, AutoChoice::kRefit);
+  // Never two re-measurements in a row: the best serves between them.
+  e[AutoChoice::kPrecomputed].frames_idle = 1;
+  EXPECT_EQ(decide_auto_strategy(e).choice, AutoChoice::kPrecomputed);
+  EXPECT_EQ(decide_auto_strategy(e).reason, AutoReason::kCheapest);
+
+  // A loser twice as dear waits 16 * 2^2 frames, and no loser longer than the cap.
+  AllCosts twice = kCosts;
+  for (Costs& c : twice) c = {0.0, 2e-4};
+  twice[0].ms_per_ray = 1e-4;
+  AutoEstimates far = measured(1000, twice, 63);
+  far[AutoChoice::kPrecomputed].frames_idle = 0;
+  EXPECT_EQ(choose_auto_strategy(far), AutoChoice::kPrecomputed);
+  far[AutoChoice::kEager].frames_idle = 64;
+  EXPECT_EQ(choose_auto_strategy(far), AutoChoice::kEager);
+  AllCosts dear = twice;
+  for (Costs& c : dear) c.prepare_ms = 10.0;
+  dear[0].prepare_ms = 0.0;
+  AutoEstimates hopeless = measured(1000, dear, kAutoMaxRemeasureFrames - 1);
+  hopeless[AutoChoice::kPrecomputed].frames_idle = 0;
+  EXPECT_EQ(choose_auto_strategy(hopeless), AutoChoice::kPrecomputed);
+  hopeless[AutoChoice::kEager].frames_idle = kAutoMaxRemeasureFrames;
+  EXPECT_EQ(choose_auto_strategy(hopeless), AutoChoice::kEager);
+  // Measured in one frame only, on cold caches perhaps: back after kAutoRemeasureFrames anyway.
+  AutoEstimates once = measured(1000, dear, 0);
+  once[AutoChoice::kLazy].frames_measured = 1;
+  once[AutoChoice::kLazy].frames_idle = kAutoRemeasureFrames - 1;
+  EXPECT_EQ(choose_auto_strategy(once), AutoChoice::kPrecomputed);
+  once[AutoChoice::kLazy].frames_idle = kAutoRemeasureFrames;
+  EXPECT_EQ(choose_auto_strategy(once), AutoChoice::kLazy);
+}
+
+TEST(AutoDecision, SaysWhatItChoseAndWhy) {
+  // 1000 rays: 0.18 ms, 2 + 0.168, 0.5 + 0.175 and 5 + 0.16.
+  EXPECT_EQ(describe(decide_auto_strategy(measured(1000))),
+            "precomputed-sah (cheapest; predicted ms: precomputed-sah 0.18, refit 2.17, lazy 0.68, "
+            "eager 5.16)");
+  AutoEstimates e = measured(1000);
+  e[AutoChoice::kLazy] = {};
+  EXPECT_EQ(
+      describe(decide_auto_strategy(e)),
+      "lazy (unmeasured; predicted ms: precomputed-sah 0.18, refit 2.17, lazy ?, eager 5.16)");
 }
 
 TEST(AutoDecision, RecordingSmoothsConsecutiveFramesAndReplacesStaleCosts) {
   AutoEstimates e;
+  const InnerEstimate& eager = e[AutoChoice::kEager];
+  const InnerEstimate& precomputed = e[AutoChoice::kPrecomputed];
   record_auto_frame(e, AutoChoice::kEager, {1000, 2.0, 4.0});
-  EXPECT_DOUBLE_EQ(*e.eager.ms_per_ray, 2e-3);
-  EXPECT_DOUBLE_EQ(*e.eager_build_ms, 4.0);
-  EXPECT_EQ(e.eager.frames_idle, 0u);
-  EXPECT_EQ(e.precomputed.frames_idle, kAutoNeverServed);
+  EXPECT_DOUBLE_EQ(*eager.ms_per_ray, 2e-3);
+  EXPECT_EQ(eager.frames_measured, 1u);
+  EXPECT_DOUBLE_EQ(*eager.prepare_ms, 4.0);
+  EXPECT_EQ(eager.frames_idle, 0u);
+  EXPECT_EQ(precomputed.frames_idle, kAutoNeverServed);
   EXPECT_EQ(e.rays, 1000u);
 
   record_auto_frame(e, AutoChoice::kEager, {2000, 2.0, 8.0});
-  EXPECT_DOUBLE_EQ(*e.eager.ms_per_ray, 2e-3 + kAutoSmoothing * (1e-3 - 2e-3));
-  EXPECT_DOUBLE_EQ(*e.eager_build_ms, 4.0 + kAutoSmoothing * (8.0 - 4.0));
+  EXPECT_DOUBLE_EQ(*eager.ms_per_ray, 2e-3 + kAutoSmoothing * (1e-3 - 2e-3));
+  EXPECT_DOUBLE_EQ(*eager.prepare_ms, 4.0 + kAutoSmoothing * (8.0 - 4.0));
   EXPECT_EQ(e.rays, 2000u);
 
-  record_auto_frame(e, AutoChoice::kPrecomputed, {0, 0.0, std::nullopt});
-  EXPECT_FALSE(e.precomputed.ms_per_ray) << "no rays, no cost per ray";
-  EXPECT_EQ(e.eager.frames_idle, 1u);
+  record_auto_frame(e, AutoChoice::kPrecomputed, {0, 0.0, 0.0});
+  EXPECT_FALSE(precomputed.ms_per_ray) << "no rays, no cost per ray";
+  EXPECT_EQ(precomputed.frames_measured, 0u);
+  EXPECT_EQ(eager.frames_idle, 1u);
   EXPECT_EQ(e.rays, 0u);
-  record_auto_frame(e, AutoChoice::kPrecomputed, {500, 1.0, std::nullopt});
-  EXPECT_EQ(e.eager.frames_idle, 2u);
+  record_auto_frame(e, AutoChoice::kPrecomputed, {500, 1.0, 0.0});
+  EXPECT_EQ(eager.frames_idle, 2u);
+
+  // Eight times the rays (a larger image): the idle eager's cost per ray becomes provisional.
+  record_auto_frame(e, AutoChoice::kPrecomputed, {500, 1.0, 0.0});
+  EXPECT_EQ(eager.frames_measured, 2u);
+  record_auto_frame(e, AutoChoice::kPrecomputed, {4000, 8.0, 0.0});
+  EXPECT_EQ(eager.frames_measured, 1u);
+  EXPECT_EQ(precomputed.frames_measured, 3u);
 
   // Back from idling: the new view's costs replace the old ones.
-  record_auto_frame(e, AutoChoice::kEager, {1000, 5.0, 3.0});
-  EXPECT_DOUBLE_EQ(*e.eager.ms_per_ray, 5e-3);
-  EXPECT_DOUBLE_EQ(*e.eager_build_ms, 3.0);
-  EXPECT_EQ(e.precomputed.frames_idle, 1u);
+  record_auto_frame(e, AutoChoice::kEager, {4000, 20.0, 3.0});
+  EXPECT_DOUBLE_EQ(*eager.ms_per_ray, 5e-3);
+  EXPECT_DOUBLE_EQ(*eager.prepare_ms, 3.0);
+  EXPECT_EQ(precomputed.frames_idle, 1u);
+}
+
+TEST(AutoDecision, AnIdleStrategyFollowsTheCostOfTheOneThatTookOver) {
+  AutoEstimates e;
+  record_auto_frame(e, AutoChoice::kEager, {1000, 1.0, 5.0});        // 1e-3 ms per ray
+  record_auto_frame(e, AutoChoice::kPrecomputed, {1000, 2.0, 0.0});  // 2e-3, taking over
+  EXPECT_DOUBLE_EQ(*predicted_ms_per_ray(e, AutoChoice::kEager), 1e-3);
+  // The view comes closer: precomputed's rays grow dearer, and eager's are predicted to.
+  record_auto_frame(e, AutoChoice::kPrecomputed, {1000, 6.0, 0.0});
+  const double now = 2e-3 + kAutoSmoothing * (6e-3 - 2e-3);
+  EXPECT_DOUBLE_EQ(*predicted_ms_per_ray(e, AutoChoice::kPrecomputed), now);
+  EXPECT_DOUBLE_EQ(*predicted_ms_per_ray(e, AutoChoice::kEager), 1e-3 * now / 2e-3);
+  // Serving again, eager is its own measurement; precomputed now follows eager.
+  record_auto_frame(e, AutoChoice::kEager, {1000, 2.0, 5.0});
+  EXPECT_DOUBLE_EQ(*predicted_ms_per_ray(e, AutoChoice::kEager), 2e-3);
+  EXPECT_DOUBLE_EQ(*predicted_ms_per_ray(e, AutoChoice::kPrecomputed), now);
+  record_auto_frame(e, AutoChoice::kEager, {1000, 1.0, 5.0});
+  const double eager_now = 2e-3 + kAutoSmoothing * (1e-3 - 2e-3);
+  EXPECT_DOUBLE_EQ(*predicted_ms_per_ray(e, AutoChoice::kPrecomputed), now * eager_now / 2e-3);
+  // A strategy never handed over from keeps its own figure.
+  record_auto_frame(e, AutoChoice::kLazy, {0, 0.0, 1.0});
+  EXPECT_FALSE(predicted_ms_per_ray(e, AutoChoice::kLazy));
 }
 
 // --- a simulated frame loop -----------------------------------------------------------------
 
 /// The true costs of a frame, which the simulation measures exactly.
-struct TrueCosts {
+struct TrueFrame {
   std::size_t rays;
-  double build_ms = kBuildMs;
-  double eager_ms_per_ray = kEagerMsPerRay;
-  double precomputed_ms_per_ray = kPrecomputedMsPerRay;
+  AllCosts costs = kCosts;
 
-  double frame_ms(AutoChoice choice) const {
-    return choice == AutoChoice::kEager ? build_ms + double(rays) * eager_ms_per_ray
-                                        : double(rays) * precomputed_ms_per_ray;
+  double frame_ms(AutoChoice c) const { return costs_of(costs, c).frame_ms(rays); }
+  FrameMeasurement measure(AutoChoice c) const {
+    return {rays, double(rays) * costs_of(costs, c).ms_per_ray, costs_of(costs, c).prepare_ms};
   }
-  FrameMeasurement measure(AutoChoice choice) const {
-    if (choice == AutoChoice::kEager) return {rays, double(rays) * eager_ms_per_ray, build_ms};
-    return {rays, double(rays) * precomputed_ms_per_ray, std::nullopt};
+  double best_ms() const {
+    double best = frame_ms(kAutoChoices[0]);
+    for (const AutoChoice c : kAutoChoices) best = std::min(best, frame_ms(c));
+    return best;
   }
 };
 
 struct Playback {
   std::vector<AutoChoice> served;
   double cost_ms = 0.0;    ///< what the choices cost
-  double oracle_ms = 0.0;  ///< what the better choice in every frame would have cost
+  double oracle_ms = 0.0;  ///< what the best choice in every frame would have cost
 };
 
 /// Plays frames [first, last) of `frames` from `estimates` on, as AutoStrategy::prepare does.
-Playback play(const std::vector<TrueCosts>& frames, AutoEstimates& estimates, std::size_t first,
+Playback play(const std::vector<TrueFrame>& frames, AutoEstimates& estimates, std::size_t first,
               std::size_t last) {
   Playback p;
   for (std::size_t f = first; f < last; ++f) {
     const AutoChoice choice = choose_auto_strategy(estimates);
     p.served.push_back(choice);
     p.cost_ms += frames[f].frame_ms(choice);
-    p.oracle_ms += std::min(frames[f].frame_ms(AutoChoice::kEager),
-                            frames[f].frame_ms(AutoChoice::kPrecomputed));
+    p.oracle_ms += frames[f].best_ms();
     record_auto_frame(estimates, choice, frames[f].measure(choice));
   }
   return p;
 }
 
-/// Frames served by the other strategy than `winner`: at most one in kAutoRemeasureFrames + 1,
-/// and never two in a row.
+/// What serving `choice` in every frame would cost.
+double fixed_ms(const std::vector<TrueFrame>& frames, AutoChoice choice) {
+  double ms = 0.0;
+  for (const TrueFrame& frame : frames) ms += frame.frame_ms(choice);
+  return ms;
+}
+
+/// Frames served by another strategy than `winner` are re-measurements: never two in a row,
+/// and each loser at most once per kAutoRemeasureFrames.
 void expect_only_remeasurements(const std::vector<AutoChoice>& served, AutoChoice winner,
                                 const char* phase) {
   std::size_t others = 0;
@@ -273,18 +409,18 @@ void expect_only_remeasurements(const std::vector<AutoChoice>& served, AutoChoic
     ++others;
     EXPECT_FALSE(f > 0 && served[f - 1] != winner) << phase << ": two in a row at " << f;
   }
-  EXPECT_LE(others, served.size() / (kAutoRemeasureFrames + 1) + 1) << phase;
+  EXPECT_LE(others, (kAutoChoiceCount - 1) * (served.size() / kAutoRemeasureFrames + 1)) << phase;
 }
 
 TEST(AutoDecision, FrameLoopSwitchesWhenTheRayCountGrows) {
-  // 200x200 then 800x800 rays, on either side of the crossover.
-  constexpr std::size_t kPhase = 60;
-  std::vector<TrueCosts> frames(kPhase, TrueCosts{40'000});
-  frames.resize(2 * kPhase, TrueCosts{640'000});
+  // 200x200 then 800x800 rays, precomputed's and eager's ranges.
+  constexpr std::size_t kPhase = 80;
+  std::vector<TrueFrame> frames(kPhase, TrueFrame{40'000});
+  frames.resize(2 * kPhase, TrueFrame{640'000});
   AutoEstimates estimates;
-  const Playback explore = play(frames, estimates, 0, 2);
-  EXPECT_EQ(explore.served, (std::vector{AutoChoice::kPrecomputed, AutoChoice::kEager}));
-  const Playback small = play(frames, estimates, 2, kPhase);
+  const Playback explore = play(frames, estimates, 0, kAutoChoiceCount);
+  EXPECT_EQ(explore.served, std::vector(kAutoChoices.begin(), kAutoChoices.end()));
+  const Playback small = play(frames, estimates, kAutoChoiceCount, kPhase);
   expect_only_remeasurements(small.served, AutoChoice::kPrecomputed, "small");
   EXPECT_LE(small.cost_ms, 1.05 * small.oracle_ms);
 
@@ -296,25 +432,50 @@ TEST(AutoDecision, FrameLoopSwitchesWhenTheRayCountGrows) {
   EXPECT_LE(large.cost_ms, 1.02 * large.oracle_ms);
 }
 
-TEST(AutoDecision, FrameLoopNoticesTheLoserBecomingCheaper) {
-  // Many rays, and the precomputed trees trace slowly until, at frame kChange, the view changes
-  // to one where they are the faster: only a re-measurement can show it.
-  constexpr std::size_t kChange = 40, kFrames = 100;
-  std::vector<TrueCosts> frames(kFrames, TrueCosts{300'000});
-  for (std::size_t f = 0; f < kFrames; ++f)
-    frames[f].precomputed_ms_per_ray = f < kChange ? 2.4e-4 : 1.2e-4;
+TEST(AutoDecision, FrameLoopNoticesALoserBecomingCheaper) {
+  // 300,000 rays, refit's range, until at frame kChange the view changes to one where the
+  // precomputed trees trace at 1.2e-4 ms per ray: only a re-measurement can show it.
+  constexpr std::size_t kChange = 60, kFrames = 140;
+  std::vector<TrueFrame> frames(kFrames, TrueFrame{300'000});
+  for (std::size_t f = kChange; f < kFrames; ++f) frames[f].costs[0].ms_per_ray = 1.2e-4;
   AutoEstimates estimates;
-  play(frames, estimates, 0, 2);
-  const Playback before = play(frames, estimates, 2, kChange);
-  expect_only_remeasurements(before.served, AutoChoice::kEager, "before");
+  play(frames, estimates, 0, kAutoChoiceCount);
+  const Playback before = play(frames, estimates, kAutoChoiceCount, kChange);
+  expect_only_remeasurements(before.served, AutoChoice::kRefit, "before");
   const Playback after = play(frames, estimates, kChange, kFrames);
   const auto switched =
       std::find(after.served.begin(), after.served.end(), AutoChoice::kPrecomputed);
   ASSERT_NE(switched, after.served.end());
-  const std::size_t delay = std::size_t(switched - after.served.begin());
-  EXPECT_LE(delay, kAutoRemeasureFrames);
+  // Precomputed was 54 / 52.4 ms, a close call: re-measured within 17 frames.
+  EXPECT_LE(std::size_t(switched - after.served.begin()), kAutoRemeasureFrames + 1);
   expect_only_remeasurements(std::vector(switched, after.served.end()), AutoChoice::kPrecomputed,
                              "after");
+}
+
+TEST(AutoDecision, FrameLoopFollowsAFlyThroughBetterThanAnyFixedStrategy) {
+  // 640,000 rays a frame while the camera flies in from afar: at first nearly every ray misses
+  // the mesh and costs 1/100 of what it costs once the mesh fills the frame. Prepare costs stay
+  // put. Precomputed wins from afar, eager close up, lazy and refit in between.
+  constexpr std::size_t kFrames = 240;
+  std::vector<TrueFrame> frames;
+  for (std::size_t f = 0; f < kFrames; ++f) {
+    TrueFrame frame{640'000};
+    const double closeness = std::pow(100.0, double(f) / double(kFrames - 1)) / 100.0;
+    for (Costs& c : frame.costs) c.ms_per_ray *= closeness;
+    frames.push_back(frame);
+  }
+  AutoEstimates estimates;
+  const Playback fly = play(frames, estimates, 0, kFrames);
+  EXPECT_LE(fly.cost_ms, 1.05 * fly.oracle_ms);
+  for (const AutoChoice c : kAutoChoices)
+    EXPECT_LT(fly.cost_ms, fixed_ms(frames, c)) << auto_choice_name(c);
+  EXPECT_EQ(fly.served[kAutoChoiceCount + 2], AutoChoice::kPrecomputed);
+  // Close up, eager and refit (2% apart) take most frames. (Two strategies that close may take
+  // turns: the moving averages lag a view that keeps changing, so the idle one looks a little
+  // cheaper than the one serving. Either costs about the same.)
+  const auto close_up = std::count(fly.served.end() - 20, fly.served.end(), AutoChoice::kEager) +
+                        std::count(fly.served.end() - 20, fly.served.end(), AutoChoice::kRefit);
+  EXPECT_GE(close_up, 16);
 }
 
 }  // namespace

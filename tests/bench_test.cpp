@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -159,11 +160,20 @@ struct Reference {
 
 Reference brute_force_playback(const TinyBench& bench) {
   const Animation& animation = bench.animation;
-  auto camera = PinholeCamera::create(bench_camera(animation, bench.scene), kSide, kSide);
-  EXPECT_TRUE(camera);
   std::vector<Vec3> positions(animation.vertex_count());
   Reference reference;
-  for (const float time : bench_frame_times(animation, bench.config)) {
+  const std::vector<float> times = bench_frame_times(animation, bench.config);
+  for (std::size_t frame = 0; frame < times.size(); ++frame) {
+    const float time = times[frame];
+    // The fly-through's camera worked out here, from its two ends.
+    CameraSpec spec = bench_camera(animation, bench.scene);
+    if (bench.config.camera_path == CameraPath::kFly) {
+      const float along = float(frame) / float(times.size() - 1);
+      const float distance = kFlyFarthest * std::pow(kFlyNearest / kFlyFarthest, along);
+      spec.eye = spec.look_at + (spec.eye - spec.look_at) * distance;
+    }
+    auto camera = PinholeCamera::create(spec, kSide, kSide);
+    EXPECT_TRUE(camera);
     animation.blend_positions(time, positions);
     std::vector<std::uint32_t> prims;
     for (int y = 0; y < kSide; ++y)
@@ -233,6 +243,28 @@ TEST(BenchRunner, EveryRowIsMeasuredAndMatchesAnIndependentBruteForceRender) {
   // Making the keyframe-pair trees is measured, and is part of the run.
   EXPECT_GT(row_of(rows, "precomputed").setup_ms, 0.0);
   EXPECT_LE(row_of(rows, "precomputed").setup_ms, run_ms);
+}
+
+TEST(BenchRunner, AFlyThroughMovesTheCameraEveryFrameAndAutoSaysWhatItChose) {
+  TinyBench bench(moving_soup());
+  bench.config.camera_path = CameraPath::kFly;
+  bench.config.frames_per_key = 4;
+  const std::vector<BenchRow> rows = bench.run({"eager", "lazy", "precomputed-sah", "auto"});
+  const Reference reference = brute_force_playback(bench);
+  // From afar the soup covers a few pixels, close up it overfills the image.
+  ASSERT_GT(reference.hits, 0u);
+  for (const BenchRow& row : rows) {
+    SCOPED_TRACE(row.strategy);
+    EXPECT_TRUE(row.checksum_ok) << row.failure;
+    EXPECT_EQ(row.checksum, reference.checksum);
+    EXPECT_EQ(row.primary_hits, reference.hits);
+    EXPECT_EQ(row.frame_notes.size(), row.strategy == "auto" ? row.frames : 0u);
+  }
+  for (const std::string& note : row_of(rows, "auto").frame_notes)
+    EXPECT_NE(note.find("predicted ms:"), std::string::npos) << note;
+  TinyBench fixed(moving_soup());
+  fixed.config.frames_per_key = 4;
+  EXPECT_NE(brute_force_playback(fixed).checksum, reference.checksum) << "the camera moved";
 }
 
 TEST(BenchRunner, AWrongStrategyIsAFailedRowNotAHiddenOne) {
@@ -441,6 +473,8 @@ TEST(BenchCli, BadListItemsAndScenesAreUserErrorsAndLeaveNoFile) {
                     "'eager' traces every ray at the frame's time");
   expect_user_error(run_cli(dir, {"bench", "--shutter", "-1", "--json", json}), "--shutter");
   expect_user_error(run_cli(dir, {"bench", "--spp", "0", "--json", json}), "--spp");
+  expect_user_error(run_cli(dir, {"bench", "--camera-path", "sideways", "--json", json}),
+                    "--camera-path");
   EXPECT_FALSE(fs::exists(json_path));
 }
 

@@ -50,6 +50,8 @@ struct BenchCommand {
   int ao_samples = 0;
   float shutter = 0.0f;
   int samples = 1;
+  std::string camera_path = "fixed";
+  bool verbose = false;
   std::string json;
   std::string svg;
   StrategyOptions strategy;
@@ -171,6 +173,10 @@ BenchConfig make_config(const BenchCommand& command) {
   config.render.threads = command.threads;
   config.render.shutter = command.shutter;
   config.render.samples = command.samples;
+  if (command.camera_path == "fly")
+    config.camera_path = CameraPath::kFly;
+  else if (command.camera_path != "fixed")
+    throw UserError("--camera-path '" + command.camera_path + "': expected fixed or fly");
   return config;
 }
 
@@ -231,6 +237,13 @@ std::string header(const BenchConfig& config, const std::vector<BenchScene>& sce
   text += "\n- Playback: " + counted(config.frames_per_key, "frame") +
           " per keyframe interval over T in [0, K-1]";
   if (config.max_frames > 0) text += ", at most " + std::to_string(config.max_frames);
+  if (config.camera_path == CameraPath::kFly) {
+    char fly[160];
+    std::snprintf(fly, sizeof fly,
+                  "; the camera flies in from %g to %g times the framing distance meanwhile",
+                  double(kFlyFarthest), double(kFlyNearest));
+    text += fly;
+  }
   text += "; fps = frames / (prepare + trace + shade), median of " +
           counted(config.reps, "playback") +
           "; one-time setup (precomputed trees, Embree motion scenes) excluded, see "
@@ -267,6 +280,17 @@ void write_output(const std::string& path, const std::string& text) {
   if (!path.empty()) take(write_file_atomically(path, text));
 }
 
+/// --verbose: what each deciding strategy (auto) chose in every frame of its first playback.
+void print_frame_notes(const std::vector<BenchRow>& rows) {
+  for (const BenchRow& row : rows) {
+    if (row.frame_notes.empty()) continue;
+    std::printf("\n## %s %dx%d, %s: each frame's choice\n\n", row.scene.c_str(), row.width,
+                row.height, row.strategy.c_str());
+    for (std::size_t frame = 0; frame < row.frame_notes.size(); ++frame)
+      std::printf("- frame %zu: %s\n", frame, row.frame_notes[frame].c_str());
+  }
+}
+
 void run_bench_command(const BenchCommand& command) {
   // Everything that does not need the scenes is checked before loading them.
   const BenchConfig config = make_config(command);
@@ -293,6 +317,7 @@ void run_bench_command(const BenchCommand& command) {
   const std::string text = header(config, scenes, strategies) + "\n## Frames per second\n\n" +
                            bench_fps_table(rows) + "\n## Per frame\n\n" + bench_detail_table(rows);
   std::printf("%s\nTotal %.1f s, loading and setup included.\n", text.c_str(), seconds);
+  if (command.verbose) print_frame_notes(rows);
   std::fflush(stdout);
   write_output(command.json, bench_json(rows));
   write_output(command.svg, bench_svg(rows, "bihrt bench: frames per second, " + cpu_model()));
@@ -369,6 +394,16 @@ void add_bench(CLI::App& app) {
       ->capture_default_str();
   bench->add_option("--spp", command->samples, "Rays per pixel under an open --shutter")
       ->capture_default_str();
+  char fly_help[256];
+  std::snprintf(fly_help, sizeof fly_help,
+                "fixed: the framed view in every frame; fly: the camera flies in while the "
+                "animation plays, from %g times the framing distance (the mesh a few pixels "
+                "wide) to %g (filling the frame), so that the best strategy changes on the way",
+                double(kFlyFarthest), double(kFlyNearest));
+  bench->add_option("--camera-path", command->camera_path, fly_help)->capture_default_str();
+  bench->add_flag("--verbose", command->verbose,
+                  "After the tables, print what auto chose in each frame and why (the predicted "
+                  "ms of each strategy it weighs)");
   bench->add_option("--json", command->json, "Also write the rows as a JSON array to this file");
   bench->add_option("--svg", command->svg, "Also draw the fps as an SVG bar chart to this file");
   add_strategy_options(*bench, command->strategy, /*with_strategy=*/false);

@@ -1,22 +1,30 @@
-// AutoStrategy: eager or precomputed-sah, chosen anew for every frame from costs it measures.
+// AutoStrategy: eager, refit, lazy or precomputed-sah, chosen anew for every frame from costs
+// it measures.
 //
-// The two trade off in opposite ways (README, "What it shows"): eager rebuilds its tree every
-// frame and then traces fast; precomputed-sah built its keyframe-pair trees once, so prepare()
-// is free, but its looser trees trace slower. Which one wins depends on how many rays a frame
-// traces. AutoStrategy owns one of each and, in prepare(T), predicts both frames' cost from
+// They trade off in different ways (README, "What it shows"): eager rebuilds its tree every
+// frame and then traces fast; refit updates a tree for less and traces it a little slower;
+// lazy builds only what the frame's rays reach, while they trace; precomputed-sah built its
+// keyframe-pair trees once, so prepare() is free, but its looser trees trace slower. Which one
+// wins depends on how many rays a frame traces and on what they cost, which changes with the
+// view. AutoStrategy owns one of each and, in prepare(T), predicts each one's frame as
 //
-//   eager        = build_ms + rays * eager ms/ray
-//   precomputed  =            rays * precomputed ms/ray
+//   prepare_ms + rays * ms_per_ray
 //
-// with the last frame's ray count and smoothed measurements of its own. The decision is the pure
-// function choose_auto_strategy() over AutoEstimates, so it can be tested with made-up numbers.
+// from the last frame's ray count and smoothed measurements of its own (lazy's building is in
+// its ms_per_ray, as it happens while tracing). A strategy that has not served for a while is
+// predicted from its last measurement, scaled by how much the cost per ray of the one that
+// took over from it has changed since: a view that brings the mesh closer makes every
+// strategy's rays dearer, roughly alike. The decision is the pure function
+// choose_auto_strategy() over AutoEstimates, so it can be tested with made-up numbers.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <limits>
 #include <optional>
 #include <span>
+#include <string>
 #include <string_view>
 
 #include "bihrt/animation.hpp"
@@ -26,12 +34,30 @@
 
 namespace bihrt {
 
-enum class AutoChoice : std::uint8_t { kEager, kPrecomputed };
+/// The strategies auto chooses among, in the order in which ties are broken: the one that
+/// builds less first.
+enum class AutoChoice : std::uint8_t { kPrecomputed, kRefit, kLazy, kEager };
+inline constexpr std::size_t kAutoChoiceCount = 4;
+inline constexpr std::array<AutoChoice, kAutoChoiceCount> kAutoChoices = {
+    AutoChoice::kPrecomputed, AutoChoice::kRefit, AutoChoice::kLazy, AutoChoice::kEager};
 
-/// A loser is served again after this many frames without serving, so that a change of view or
-/// of motion that makes it the better choice is noticed. At most one frame in 17 then goes to
-/// the worse strategy, and at 60 fps a change shows within about 0.3 s.
+/// The strategy's name: "precomputed-sah", "refit", "lazy", "eager".
+std::string_view auto_choice_name(AutoChoice choice);
+
+/// A loser is served again after this many frames without serving, times the square of how
+/// many times dearer it was predicted (up to kAutoMaxRemeasureFrames), so that a change of view
+/// or of motion that makes it the better choice is noticed. A loser twice as dear comes back
+/// every 64 frames, which costs the most: 1/64 of a frame each. At 60 fps a close call is
+/// re-checked about every 0.3 s. A loser measured in one frame only is re-checked after this
+/// many frames whatever its cost: a first frame runs on cold caches, and its figure may be
+/// twice the true one.
 inline constexpr std::uint32_t kAutoRemeasureFrames = 16;
+inline constexpr std::uint32_t kAutoMaxRemeasureFrames = 256;
+
+/// A frame with this many times more (or fewer) rays than the one before, as when the image
+/// size changes, makes the idle strategies' costs per ray provisional (re-checked as if
+/// measured in one frame).
+inline constexpr double kAutoRaysChange = 2.0;
 
 /// Weight of the newest sample in the moving averages over consecutive frames a strategy
 /// serves: about four frames of memory, enough to ride out a preempted build or a busy core.
@@ -44,32 +70,66 @@ inline constexpr std::uint32_t kAutoNeverServed = std::numeric_limits<std::uint3
 /// What AutoStrategy knows of one inner strategy.
 struct InnerEstimate {
   std::optional<double> ms_per_ray;  ///< wall-clock tracing per ray, smoothed; empty: unmeasured
+  std::optional<double> prepare_ms;  ///< its prepare(T), smoothed; empty: unmeasured
   std::uint32_t frames_idle = kAutoNeverServed;  ///< frames since it last served (0: the last)
+  std::uint32_t frames_measured = 0;             ///< frames whose rays it traced and timed
+  /// The strategy that served right after it last did, and that one's cost per ray then: its
+  /// change since scales ms_per_ray while this one idles.
+  std::optional<AutoChoice> successor;
+  double successor_ms_per_ray = 0.0;
 };
 
 /// Everything choose_auto_strategy() decides from: plain numbers, no clocks.
 struct AutoEstimates {
-  InnerEstimate eager;
-  InnerEstimate precomputed;
-  std::optional<double> eager_build_ms;  ///< eager's prepare(T), smoothed; empty: unmeasured
-  std::size_t rays = 0;                  ///< rays the last frame traced, taken as the next's
+  std::array<InnerEstimate, kAutoChoiceCount> inner;
+  std::size_t rays = 0;  ///< rays the last frame traced, taken as the next's
+
+  InnerEstimate& operator[](AutoChoice c) { return inner[std::size_t(c)]; }
+  const InnerEstimate& operator[](AutoChoice c) const { return inner[std::size_t(c)]; }
 };
 
 /// What one frame cost the strategy that served it.
 struct FrameMeasurement {
-  std::size_t rays = 0;            ///< rays traced through the batch calls
-  double trace_ms = 0.0;           ///< wall-clock time those rays took
-  std::optional<double> build_ms;  ///< eager's prepare(T), when eager served
+  std::size_t rays = 0;     ///< rays traced through the batch calls
+  double trace_ms = 0.0;    ///< wall-clock time those rays took
+  double prepare_ms = 0.0;  ///< its prepare(T)
 };
+
+/// The cost per ray expected of `choice` in the next frame (see the top of this file), or
+/// nothing while unmeasured.
+std::optional<double> predicted_ms_per_ray(const AutoEstimates& estimates, AutoChoice choice);
 
 /// The predicted cost of the next frame with `choice`, or nothing while a needed cost is
 /// unmeasured.
 std::optional<double> predicted_frame_ms(const AutoEstimates& estimates, AutoChoice choice);
 
-/// The strategy for the next frame. While either is unmeasured, the unmeasured one (both: the
-/// one idle longer, so they alternate); then the cheaper prediction (a tie: precomputed, which
-/// builds nothing), unless the other has been idle kAutoRemeasureFrames frames.
-AutoChoice choose_auto_strategy(const AutoEstimates& estimates);
+/// Why choose_auto_strategy() chose what it chose.
+enum class AutoReason : std::uint8_t {
+  kExplore,    ///< it was unmeasured (of several, the one idle longest)
+  kCheapest,   ///< the cheapest prediction
+  kRemeasure,  ///< a loser whose turn to be measured again has come
+};
+
+struct AutoDecision {
+  AutoChoice choice = AutoChoice::kPrecomputed;
+  AutoReason reason = AutoReason::kExplore;
+  /// Each strategy's predicted frame, in kAutoChoices' order; empty while unmeasured.
+  std::array<std::optional<double>, kAutoChoiceCount> predicted_ms;
+};
+
+/// The decision in words: "lazy (cheapest; predicted ms: precomputed-sah 3.10, refit 2.92,
+/// lazy 2.50, eager 3.31)".
+std::string describe(const AutoDecision& decision);
+
+/// The strategy for the next frame: while any is unmeasured, an unmeasured one (the one idle
+/// longest, so that they alternate), unless its prepare_ms alone exceeds the cheapest predicted
+/// frame (a frame costs at least its prepare); then the cheapest prediction (a tie: the first in
+/// kAutoChoices), unless it served the last frame and a loser has idled its remeasurement
+/// period (see kAutoRemeasureFrames; of several, the one idle longest).
+AutoDecision decide_auto_strategy(const AutoEstimates& estimates);
+inline AutoChoice choose_auto_strategy(const AutoEstimates& estimates) {
+  return decide_auto_strategy(estimates).choice;
+}
 
 /// Folds the measurements of a frame that `served` served into `estimates`: averaged in if it
 /// also served the frame before, else replacing its old costs, which were measured on a view
@@ -79,11 +139,12 @@ void record_auto_frame(AutoEstimates& estimates, AutoChoice served, const FrameM
 /// The strategy named "auto". Costs are measured on the batch calls only, which the renderer
 /// always uses; single-ray calls are forwarded untimed, since a clock read per ray would cost
 /// about as much as the ray. A ray carrying its own time is seen at that time only while
-/// precomputed serves (eager ignores Ray::time, as the Strategy contract allows).
+/// precomputed serves (the others ignore Ray::time, as the Strategy contract allows).
 class AutoStrategy final : public Strategy {
  public:
-  /// Builds the precomputed-sah trees and eager's first tree (setup_ms()); `config`'s heuristic
-  /// is overridden for the precomputed trees.
+  /// Builds the precomputed-sah trees and the first frame of each other strategy, then times one
+  /// more prepare of each as its first prepare_ms (all in setup_ms()); `config`'s heuristic is
+  /// overridden for the precomputed trees.
   AutoStrategy(const Animation& animation, const BihConfig& config);
 
   std::string_view name() const override { return "auto"; }
@@ -97,15 +158,16 @@ class AutoStrategy final : public Strategy {
   TraversalCounts count_traversal(std::span<const Ray> rays) const override {
     return serving_->count_traversal(rays);
   }
-  /// The precomputed trees and eager's first build, which allocates its storage.
+  /// The precomputed trees and the others' first builds, which allocate their storage.
   double setup_ms() const override { return precomputed_.setup_ms() + warm_up_ms_; }
-  std::size_t memory_bytes() const override {
-    return eager_.memory_bytes() + precomputed_.memory_bytes();
-  }
+  std::size_t memory_bytes() const override;
 
   /// The strategy that serves the frame since the last prepare(), and its name.
   const Strategy& serving_strategy() const { return *serving_; }
   std::string_view serving() const { return serving_->name(); }
+  /// Why the last prepare() chose the serving strategy.
+  const AutoDecision& last_decision() const { return decision_; }
+  std::string frame_note() const override { return describe(decision_); }
   /// What the next prepare() decides from (the frame in progress not yet included).
   const AutoEstimates& estimates() const { return estimates_; }
 
@@ -127,11 +189,16 @@ class AutoStrategy final : public Strategy {
 
   void serve(AutoChoice choice, float time);
 
+  Strategy& inner(AutoChoice choice);
+
   EagerStrategy eager_;
+  RefitStrategy refit_;
+  LazyStrategy lazy_;
   PrecomputedStrategy precomputed_;
   Strategy* serving_ = &precomputed_;
-  std::optional<AutoChoice> served_;        // empty before the first prepare()
-  std::optional<double> pending_build_ms_;  // eager's prepare of the frame in progress
+  std::optional<AutoChoice> served_;  // empty before the first prepare()
+  double pending_prepare_ms_ = 0.0;   // the serving strategy's prepare of the frame in progress
+  AutoDecision decision_;
   AutoEstimates estimates_;
   double warm_up_ms_ = 0.0;
   mutable FrameTally tally_;

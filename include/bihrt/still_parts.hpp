@@ -54,6 +54,7 @@ class StillPartsApartStrategy final : public Strategy {
   FrameCounters frame_counters() const override { return inner_->frame_counters(); }
   double setup_ms() const override { return still_build_ms_ + inner_->setup_ms(); }
   std::size_t memory_bytes() const override;
+  std::string frame_note() const override { return inner_->frame_note(); }
 
   std::size_t still_count() const { return still_tree_.prim_ids.size(); }
 

@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <string>
 #include <string_view>
 
 #include "bihrt/ray.hpp"
@@ -84,6 +85,10 @@ class Strategy {
 
   /// Bytes held by the acceleration structures (0 when not known).
   virtual std::size_t memory_bytes() const { return 0; }
+
+  /// What the strategy decided for the frame since the last prepare(), in words (auto: which
+  /// strategy serves it, and why); empty for the strategies that decide nothing.
+  virtual std::string frame_note() const { return {}; }
 };
 
 }  // namespace bihrt

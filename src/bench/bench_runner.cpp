@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <numeric>
 
@@ -194,6 +195,7 @@ void fill_figures(std::span<const Playback> playbacks, std::size_t frames, int r
 struct PlayContext {
   Renderer& renderer;
   std::span<const float> times;
+  std::span<const CameraSpec> cameras;  ///< per frame
   const BenchConfig& config;
   const BenchProgress& progress;
 };
@@ -210,6 +212,7 @@ void play(Strategy& strategy, const PlayContext& context, FrameChecker& checker,
   const std::size_t frames = context.times.size();
   // One untimed frame, so that first-touch page faults, the first allocation of the tree and
   // Embree's lazy start of its threads are not charged to the first repetition.
+  (void)renderer.set_camera(context.cameras[0]);  // validated when the cameras were made
   (void)play_frame(strategy, renderer, context.times[0]);
   advance(context.progress);
 
@@ -222,6 +225,7 @@ void play(Strategy& strategy, const PlayContext& context, FrameChecker& checker,
     row.primary_hits = 0;
     for (std::size_t frame = 0; frame < frames; ++frame) {
       const float time = context.times[frame];
+      (void)renderer.set_camera(context.cameras[frame]);
       const TimedFrame timed = play_frame(strategy, renderer, time);
       playbacks[rep].add(timed);
       row.has_counters = row.has_counters || timed.counters.prims_total > 0;
@@ -232,6 +236,8 @@ void play(Strategy& strategy, const PlayContext& context, FrameChecker& checker,
         first_checksums[frame] = timed.stats.checksum;
         if (record != nullptr) record->add(renderer.prim_ids(), timed.stats);
         checker.check(frame, time, renderer.prim_ids(), timed.stats);
+        if (std::string note = strategy.frame_note(); !note.empty())
+          row.frame_notes.push_back(std::move(note));
         counts += count_frame(strategy, renderer, time, counted_rays);
       } else {
         checker.check_repeat(rep, frame, time, timed.stats.checksum, first_checksums[frame]);
@@ -298,12 +304,18 @@ Result<void> run_size(const BenchScene& scene, const BenchSize& size,
   options.width = size.width;
   options.height = size.height;
   const float aspect = float(size.width) / float(size.height);
-  const CameraSpec camera = frame_bounds(animation.union_bounds(), aspect, scene.view_distance);
-  Result<Renderer> renderer = Renderer::create(animation, camera, options);
-  if (!renderer) return Error{scene.label + ": " + renderer.error().message};
-
   const std::vector<float> times = bench_frame_times(animation, config);
-  const PlayContext context{*renderer, times, config, progress};
+  std::vector<CameraSpec> cameras;
+  for (std::size_t frame = 0; frame < times.size(); ++frame)
+    cameras.push_back(bench_camera(config.camera_path, animation.union_bounds(), aspect,
+                                   scene.view_distance, frame, times.size()));
+  Result<Renderer> renderer = Renderer::create(animation, cameras[0], options);
+  if (!renderer) return Error{scene.label + ": " + renderer.error().message};
+  for (const CameraSpec& camera : cameras)
+    if (auto moved = renderer->set_camera(camera); !moved)
+      return Error{scene.label + ": " + moved.error().message};
+
+  const PlayContext context{*renderer, times, cameras, config, progress};
   const std::size_t reference = reference_index(names, config.check);
   const std::string& reference_name = names[reference];
   const bool reference_made = made[reference].strategy != nullptr;
@@ -346,6 +358,14 @@ Result<void> run_size(const BenchScene& scene, const BenchSize& size,
 
 std::string_view engine_of(std::string_view strategy) {
   return strategy.substr(0, 6) == "embree" ? "embree" : "bihrt";
+}
+
+CameraSpec bench_camera(CameraPath path, const BBox& bounds, float aspect, float view_distance,
+                        std::size_t frame, std::size_t frames) {
+  if (path == CameraPath::kFixed || frames < 2) return frame_bounds(bounds, aspect, view_distance);
+  const double along = double(frame) / double(frames - 1);
+  const double scale = std::pow(double(kFlyNearest) / double(kFlyFarthest), along);
+  return frame_bounds(bounds, aspect, view_distance * kFlyFarthest * float(scale));
 }
 
 std::vector<float> bench_frame_times(const Animation& animation, const BenchConfig& config) {

@@ -41,6 +41,13 @@ Result<void> validate(const RenderOptions& options) {
   return {};
 }
 
+// Above and behind the eye, so that the lit side faces the camera.
+Vec3 key_light_of(const PinholeCamera& camera) {
+  const float view_distance = length(camera.spec().look_at - camera.spec().eye);
+  return camera.spec().eye +
+         (camera.up() * 0.6f - camera.forward() * 0.3f + camera.right() * 0.3f) * view_distance;
+}
+
 }  // namespace
 
 std::uint64_t pixel_checksum(std::uint32_t pixel, std::uint32_t prim) {
@@ -62,6 +69,14 @@ Result<Renderer> Renderer::create(const Animation& animation, const CameraSpec& 
   return Renderer(animation, *pinhole, options);
 }
 
+Result<void> Renderer::set_camera(const CameraSpec& camera) {
+  auto pinhole = PinholeCamera::create(camera, options_.width, options_.height);
+  if (!pinhole) return pinhole.error();
+  camera_ = *pinhole;
+  key_light_ = key_light_of(camera_);
+  return {};
+}
+
 Renderer::Renderer(const Animation& animation, const PinholeCamera& camera,
                    const RenderOptions& options)
     : animation_(&animation),
@@ -73,10 +88,7 @@ Renderer::Renderer(const Animation& animation, const PinholeCamera& camera,
   // feature a renderer at these resolutions can show.
   surface_offset_ = 1e-4f * diagonal;
   occlusion_distance_ = options.ao_distance * diagonal;
-  const float view_distance = length(camera.spec().look_at - camera.spec().eye);
-  key_light_ =
-      camera.spec().eye +
-      (camera.up() * 0.6f - camera.forward() * 0.3f + camera.right() * 0.3f) * view_distance;
+  key_light_ = key_light_of(camera);
 
   const int width = options.width;
   const int height = options.height;

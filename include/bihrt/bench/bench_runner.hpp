@@ -62,11 +62,28 @@ struct BenchCheck {
   std::size_t min_pixels = 2;
 };
 
+/// How the camera moves during a playback.
+enum class CameraPath : std::uint8_t {
+  kFixed,  ///< the scene's auto-framed view, every frame
+  kFly,    ///< from kFlyFarthest times the framed distance in to kFlyNearest, geometrically
+};
+
+/// The fly-through's ends, as multiples of the auto-framing distance: from afar the animation
+/// covers a few pixels of a 200x200 image (most rays miss it), close up it overfills the frame.
+inline constexpr float kFlyFarthest = 30.0f;
+inline constexpr float kFlyNearest = 0.5f;
+
+/// The camera of frame `frame` of `frames` along `path`, for a scene framed as frame_bounds()
+/// frames it.
+CameraSpec bench_camera(CameraPath path, const BBox& bounds, float aspect, float view_distance,
+                        std::size_t frame, std::size_t frames);
+
 struct BenchConfig {
   std::vector<BenchSize> sizes = {{200, 200}, {800, 800}};
   std::size_t frames_per_key = 4;  ///< frames per keyframe interval
   std::size_t max_frames = 0;      ///< if > 0, at most this many frames, spread over [0, K-1]
   std::size_t reps = 3;            ///< playbacks of each configuration; the median is reported
+  CameraPath camera_path = CameraPath::kFixed;
   /// Rendering settings (shadows, ambient occlusion, threads); width and height are replaced
   /// by each entry of `sizes`.
   RenderOptions render;
@@ -109,6 +126,9 @@ struct BenchRow {
   std::size_t max_pixels_differing = 0;
   std::size_t max_hits_differing = 0;
   bool checksum_ok = false;
+  /// Per frame of the first playback, what the strategy decided (Strategy::frame_note()), for
+  /// strategies that decide something (auto); else empty.
+  std::vector<std::string> frame_notes;
   /// Empty when the row passed its check; otherwise what failed ("frame 3 (T=0.75): ...").
   std::string failure;
 };

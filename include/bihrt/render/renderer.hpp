@@ -93,6 +93,9 @@ class Renderer {
   std::span<const std::uint32_t> prim_ids() const { return prim_ids_; }
 
   const PinholeCamera& camera() const { return camera_; }
+  /// Moves the camera (a fly-through), keeping the image size; the key light moves with it.
+  /// Errors: those of PinholeCamera::create.
+  Result<void> set_camera(const CameraSpec& camera);
   const RenderOptions& options() const { return options_; }
   /// The key light: above and behind the eye, the point shadow rays aim at.
   Vec3 key_light() const { return key_light_; }
