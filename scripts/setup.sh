@@ -9,6 +9,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libtbb-dev libembree-dev
   libcli11-dev nlohmann-json3-dev libstb-dev
+  assimp-testmodels
   clang-14 libclang-rt-14-dev
 )
 

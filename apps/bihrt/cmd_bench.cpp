@@ -11,6 +11,7 @@
 #include <thread>
 #include <vector>
 
+#include "animation_options.hpp"
 #include "bihrt/bench/bench_chart.hpp"
 #include "bihrt/bench/bench_report.hpp"
 #include "bihrt/bench/bench_runner.hpp"
@@ -53,6 +54,7 @@ struct BenchCommand {
   std::string json;
   std::string svg;
   StrategyOptions strategy;
+  LoadOptions load;
   // Which options were given, so that --quick does not override them.
   const CLI::Option* reps_option = nullptr;
   const CLI::Option* frames_per_key_option = nullptr;
@@ -133,10 +135,11 @@ std::string scene_spec(const std::string& item) {
 }
 
 /// Loads every scene before anything is timed, so that a bad file fails at once.
-std::vector<LoadedAnimation> load_scenes(const std::vector<std::string>& items) {
+std::vector<LoadedAnimation> load_scenes(const std::vector<std::string>& items,
+                                         const LoadOptions& options) {
   std::vector<LoadedAnimation> loaded;
   for (const std::string& item : items) {
-    LoadedAnimation scene = take(load_animation(scene_spec(item)));
+    LoadedAnimation scene = take(load_animation(scene_spec(item), options));
     // Tables and charts key rows by label: two scenes must not share one.
     const std::string base = scene.label;
     for (int n = 2;
@@ -276,7 +279,7 @@ void run_bench_command(const BenchCommand& command) {
   check_writable(command.json);
   check_writable(command.svg);
   const auto start = std::chrono::steady_clock::now();
-  const std::vector<LoadedAnimation> loaded = load_scenes(items);
+  const std::vector<LoadedAnimation> loaded = load_scenes(items, command.load);
   std::vector<BenchScene> scenes;
   for (const LoadedAnimation& scene : loaded)
     scenes.push_back({scene.label, &scene.animation, scene.view_distance});
@@ -329,6 +332,7 @@ void add_bench(CLI::App& app) {
                    "ANIM spec. " +
                        std::string(kAnimationHelp))
       ->capture_default_str();
+  add_load_options(*bench, command->load);
   bench->add_option("--sizes", command->sizes, "Comma-separated image sizes WIDTHxHEIGHT")
       ->capture_default_str();
   bench->add_option(

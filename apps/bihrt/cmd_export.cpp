@@ -4,6 +4,7 @@
 #include <memory>
 #include <string>
 
+#include "animation_options.hpp"
 #include "bihrt/io/animation_source.hpp"
 #include "bihrt/io/obj.hpp"
 #include "cli.hpp"
@@ -14,11 +15,12 @@ namespace {
 
 struct ExportOptions {
   std::string animation;
+  LoadOptions load;
   std::string directory;
 };
 
 void run_export(const ExportOptions& options) {
-  const LoadedAnimation loaded = take(load_animation(options.animation));
+  const LoadedAnimation loaded = take(load_animation(options.animation, options.load));
   const Animation& animation = loaded.animation;
   take(write_obj_sequence(animation, options.directory));
   std::printf("wrote %zu keyframes (%zu triangles, %zu vertices) to %s/%s .. %s\n",
@@ -35,6 +37,7 @@ void add_export(CLI::App& app) {
       "exact to the bit; loading OUTDIR back gives the same animation). A failed export leaves "
       "no partial file behind");
   command->add_option("animation", options->animation, kAnimationHelp)->required();
+  add_load_options(*command, options->load);
   command->add_option("outdir", options->directory, "Directory to write (created if needed)")
       ->required();
   command->callback([options] { run_export(*options); });

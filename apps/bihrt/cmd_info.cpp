@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "animation_options.hpp"
 #include "bihrt/io/animation_source.hpp"
 #include "cli.hpp"
 
@@ -14,6 +15,7 @@ namespace {
 
 struct InfoOptions {
   std::string animation;
+  LoadOptions load;
   bool json = false;
 };
 
@@ -76,7 +78,7 @@ void print_text(const std::string& spec, const LoadedAnimation& loaded) {
 }
 
 void run_info(const InfoOptions& options) {
-  const LoadedAnimation loaded = take(load_animation(options.animation));
+  const LoadedAnimation loaded = take(load_animation(options.animation, options.load));
   if (options.json)
     print_json(options.animation, loaded);
   else
@@ -91,6 +93,7 @@ void add_info(CLI::App& app) {
       "of their union, and how far vertices move between keyframes (mean and max step as a "
       "fraction of the union's diagonal)");
   command->add_option("animation", options->animation, kAnimationHelp)->required();
+  add_load_options(*command, options->load);
   command->add_flag("--json", options->json,
                     "Print one JSON object (keys: triangles, vertices, keyframes, bounds, "
                     "keyframe_bounds, mean_step, max_step, ...) instead of text");

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "animation_options.hpp"
 #include "bihrt/io/animation_source.hpp"
 #include "bihrt/render/png.hpp"
 #include "bihrt/render/renderer.hpp"
@@ -35,6 +36,7 @@ constexpr const char* kDefaultFramePattern = "out/frame_%04d.png";
 
 struct RenderCommand {
   std::string animation;
+  LoadOptions load;
   StrategyOptions strategy;
   std::string size = "800x800";
   float time = 0.0f;
@@ -304,7 +306,7 @@ void run_render(const RenderCommand& command) {
           "encode the PNG frames later");
   }
 
-  const LoadedAnimation loaded = take(load_animation(command.animation));
+  const LoadedAnimation loaded = take(load_animation(command.animation, command.load));
   const float duration = loaded.animation.duration();
   if (!animated) check_time_in_animation(command.time, loaded.animation);
   const std::unique_ptr<Strategy> strategy =
@@ -344,6 +346,7 @@ void add_render(CLI::App& app) {
       "camera is fixed for the whole animation and frames all of it from the front, slightly "
       "above. Prints the time spent preparing the strategy, tracing and shading.");
   render->add_option("animation", command->animation, kAnimationHelp)->required();
+  add_load_options(*render, command->load);
   add_strategy_options(*render, command->strategy);
   render->add_option("--size", command->size, "Image size WIDTHxHEIGHT, each 1 to 8192")
       ->capture_default_str();

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "animation_options.hpp"
 #include "bihrt/auto_strategy.hpp"
 #include "bihrt/bih/bih_strategies.hpp"
 #include "bihrt/io/animation_source.hpp"
@@ -20,6 +21,7 @@ namespace {
 
 struct StatsOptions {
   std::string animation;
+  LoadOptions load;
   StrategyOptions strategy;
   float time = 0.0f;
   int repeats = 5;
@@ -44,7 +46,7 @@ double median_prepare_ms(Strategy& strategy, float time, int repeats) {
 }
 
 void run_stats(const StatsOptions& options) {
-  const LoadedAnimation loaded = take(load_animation(options.animation));
+  const LoadedAnimation loaded = take(load_animation(options.animation, options.load));
   const Animation& animation = loaded.animation;
   check_time_in_animation(options.time, animation);
   auto strategy = make_any_strategy(options.strategy.strategy, animation, options.strategy.bih);
@@ -123,6 +125,7 @@ void add_stats(CLI::App& app) {
       "Describe the BIH a strategy uses at one time: nodes, depth, leaf-size histogram, memory, "
       "build time, and its SAH cost estimate (lower traces faster), to compare strategies");
   command->add_option("animation", options->animation, kAnimationHelp)->required();
+  add_load_options(*command, options->load);
   add_strategy_options(*command, options->strategy);
   command->add_option("-t,--time", options->time, "Animation time in keyframes, in [0, K-1]")
       ->capture_default_str();

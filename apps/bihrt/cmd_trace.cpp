@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 
+#include "animation_options.hpp"
 #include "bihrt/io/animation_source.hpp"
 #include "bihrt/io/ray_file.hpp"
 #include "cli.hpp"
@@ -19,6 +20,7 @@ namespace {
 
 struct TraceOptions {
   std::string animation;
+  LoadOptions load;
   StrategyOptions strategy;
   float time = 0.0f;
   std::string rays_path;
@@ -27,7 +29,7 @@ struct TraceOptions {
 };
 
 void run_trace(const TraceOptions& options) {
-  const LoadedAnimation loaded = take(load_animation(options.animation));
+  const LoadedAnimation loaded = take(load_animation(options.animation, options.load));
   const Animation& animation = loaded.animation;
   check_time_in_animation(options.time, animation);
   const std::vector<Ray> rays = take(read_ray_file(options.rays_path));
@@ -65,6 +67,7 @@ void add_trace(CLI::App& app) {
       "HITS: 16 bytes per ray: float32 t, uint32 prim, float32 u, float32 v\n"
       "(miss: t = inf, prim = 0xFFFFFFFF; u, v weight the triangle's 2nd and 3rd vertex)");
   command->add_option("animation", options->animation, kAnimationHelp)->required();
+  add_load_options(*command, options->load);
   add_strategy_options(*command, options->strategy);
   command->add_option("-t,--time", options->time, "Animation time in keyframes, in [0, K-1]")
       ->capture_default_str();

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "bihrt/builtin/builtin_animations.hpp"
+#include "bihrt/io/md2.hpp"
 #include "bihrt/io/obj.hpp"
 
 namespace bihrt {
@@ -201,16 +202,21 @@ Error unknown_spec(std::string_view spec) {
                   std::string(exists ? "not an animation" : "no such file or directory") +
                       "; expected builtin:NAME (" + builtin_names() +
                       "), a directory of .obj keyframes, a printf pattern such as hand_%02d.obj, "
-                      "or a .obj file");
+                      "or a .obj, .md2 or .md3 file");
 }
 
 }  // namespace
 
-Result<LoadedAnimation> load_animation(std::string_view spec) {
+Result<LoadedAnimation> load_animation(std::string_view spec, const LoadOptions& options) {
   if (spec.starts_with(kBuiltinPrefix)) return load_builtin(spec.substr(kBuiltinPrefix.size()));
+  const fs::path path(spec);
   if (ends_with_nocase(spec, ".gltf") || ends_with_nocase(spec, ".glb"))
     return error_at(std::string(spec), 0, "glTF is not supported yet");
-  const fs::path path(spec);
+  if (ends_with_nocase(spec, ".md2") || ends_with_nocase(spec, ".md3")) {
+    auto model = read_quake_model(path, options.max_bytes);
+    if (!model) return model.error();
+    return LoadedAnimation{std::move(model).value(), path.stem().string(), 1.0f};
+  }
   std::error_code ec;
   if (fs::is_directory(path, ec)) return load_directory(path);
   // A '%' makes a pattern unless a file of that very name exists.

@@ -1,11 +1,12 @@
 // Naming an animation on the command line: builtin:NAME, a directory of OBJ keyframes, a
-// printf pattern such as hand_%02d.obj, or a single model file.
+// printf pattern such as hand_%02d.obj, or a single model file (OBJ, MD2, MD3).
 #pragma once
 
 #include <string>
 #include <string_view>
 
 #include "bihrt/animation.hpp"
+#include "bihrt/io/load_options.hpp"
 #include "bihrt/result.hpp"
 
 namespace bihrt {
@@ -22,9 +23,12 @@ struct LoadedAnimation {
 ///    (frame_2 before frame_10);
 ///  - a printf pattern with one integer conversion (hand_%02d.obj, %d, %04d): the files for
 ///    n = 0, 1, 2, ... (or from 1 when there is no file 0) up to the first missing one;
-///  - a .obj file: a still animation of one keyframe.
+///  - a .obj file: a still animation of one keyframe;
+///  - a .md2 or .md3 file: its frames as keyframes (bihrt/io/md2.hpp).
 /// Every keyframe must have the first one's vertex count and faces. Errors name the file and
 /// line where there is one; of several bad keyframes, the first in order is reported.
-Result<LoadedAnimation> load_animation(std::string_view spec);
+/// `options.clip` and `options.keyframes` apply to glTF only; `options.max_bytes` to glTF, MD2
+/// and MD3.
+Result<LoadedAnimation> load_animation(std::string_view spec, const LoadOptions& options = {});
 
 }  // namespace bihrt
