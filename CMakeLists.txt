@@ -38,6 +38,12 @@ find_package(Threads REQUIRED)
 find_package(TBB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+find_package(nlohmann_json 3 REQUIRED)
+# tinygltf (Debian's libtinygltf-dev) is a header whose implementation the library compiles in
+# one file of its own (src/io/tiny_gltf.cpp); only that file sees its code, with its warnings
+# off, so that -Werror judges bihrt's code alone.
+find_file(BIHRT_TINYGLTF_HEADER tiny_gltf.h REQUIRED)
+set_source_files_properties(src/io/tiny_gltf.cpp PROPERTIES COMPILE_OPTIONS -w)
 
 # Warnings and machine flags are interface targets so that every target opts in the same way.
 add_library(bihrt_warnings INTERFACE)
@@ -87,7 +93,8 @@ target_include_directories(bihrt PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/
                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(bihrt PUBLIC Threads::Threads TBB::tbb
                             PRIVATE $<BUILD_INTERFACE:bihrt_warnings> $<BUILD_INTERFACE:bihrt_machine>
-                                    $<BUILD_INTERFACE:PkgConfig::STB>)
+                                    $<BUILD_INTERFACE:PkgConfig::STB>
+                                    $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 # The watertight triangle test (watertight.hpp, inline in every consumer) is only watertight
 # if a*b - c*d is rounded the same way on both triangles of an edge; a fused multiply-add
 # breaks that symmetry and lets rays slip through shared edges. Hence no contraction, anywhere.

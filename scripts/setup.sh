@@ -8,7 +8,7 @@ packages=(
   cmake make g++ pkg-config
   libgtest-dev libgmock-dev libbenchmark-dev
   libtbb-dev libembree-dev
-  libcli11-dev nlohmann-json3-dev libstb-dev
+  libcli11-dev nlohmann-json3-dev libstb-dev libtinygltf-dev
   assimp-testmodels
   clang-14 libclang-rt-14-dev
 )

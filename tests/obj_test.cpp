@@ -318,9 +318,11 @@ TEST(ObjSequence, ReportsTheFirstFailingFileInOrder) {
               (dir.path() / "f017.obj").string() + ":1: bad number 'bad'");
 }
 
-TEST(ObjSequence, RejectsGltfAndUnknownSpecs) {
-  EXPECT_EQ(load_error("walk.gltf"), "walk.gltf: glTF is not supported yet");
-  EXPECT_EQ(load_error("walk.GLB"), "walk.GLB: glTF is not supported yet");
+TEST(ObjSequence, RejectsMissingModelsAndUnknownSpecs) {
+  // Model files go to their readers by extension, in any case, which name a missing file.
+  EXPECT_EQ(load_error("walk.gltf"), "walk.gltf: cannot open file: No such file or directory");
+  EXPECT_EQ(load_error("walk.GLB"), "walk.GLB: cannot open file: No such file or directory");
+  EXPECT_EQ(load_error("walk.Md2"), "walk.Md2: cannot open file: No such file or directory");
   const std::string unknown = load_error("/no/such/thing.ply");
   EXPECT_EQ(unknown.rfind("/no/such/thing.ply: ", 0), 0u) << unknown;
   for (const char* form : {"builtin:NAME", "directory", "pattern", ".obj"})

@@ -39,6 +39,6 @@ void add_registered_commands(CLI::App& app);
 /// The help text that explains how to name an animation, shared by every command taking one.
 inline constexpr const char* kAnimationHelp =
     "Animation: builtin:NAME (doll, hand, ben, fairy), a directory of OBJ keyframes, a printf "
-    "pattern such as hand_%02d.obj, or a model file (.obj, .md2, .md3)";
+    "pattern such as hand_%02d.obj, or a model file (.obj, .gltf, .glb, .md2, .md3)";
 
 }  // namespace bihrt::cli

@@ -41,7 +41,7 @@ void print_json(const std::string& spec, const LoadedAnimation& loaded) {
   nlohmann::json keyframe_bounds = nlohmann::json::array();
   for (std::size_t k = 0; k < animation.keyframe_count(); ++k)
     keyframe_bounds.push_back(box_json(animation.keyframe_bounds(k)));
-  const nlohmann::json info = {
+  nlohmann::json info = {
       {"animation", spec},
       {"label", loaded.label},
       {"triangles", animation.triangle_count()},
@@ -55,6 +55,11 @@ void print_json(const std::string& spec, const LoadedAnimation& loaded) {
       {"mean_step", motion.mean_step},
       {"max_step", motion.max_step},
   };
+  if (!loaded.clips.empty()) {
+    info["clips"] = loaded.clips;
+    info["clip"] = loaded.clip;
+    info["keyframe_times"] = loaded.keyframe_times;
+  }
   std::printf("%s\n", info.dump(2).c_str());
 }
 
@@ -68,6 +73,17 @@ void print_text(const std::string& spec, const LoadedAnimation& loaded) {
               animation.has_input_normals() ? "from the input" : "computed from the positions");
   std::printf("keyframes  %zu (%zu keyframe pairs)\n", animation.keyframe_count(),
               animation.pair_count());
+  if (!loaded.clips.empty()) {
+    // glTF: every clip of the file, the one played marked; --clip picks another.
+    std::printf("clips      %zu:", loaded.clips.size());
+    for (std::size_t c = 0; c < loaded.clips.size(); ++c)
+      std::printf("%s %zu%s%s%s", c == 0 ? "" : ",", c, loaded.clips[c].empty() ? "" : " ",
+                  loaded.clips[c].c_str(), int(c) == loaded.clip ? " (played)" : "");
+    std::printf("\n");
+    if (!loaded.keyframe_times.empty())
+      std::printf("clip time  %.6g to %.6g s over the keyframes\n",
+                  double(loaded.keyframe_times.front()), double(loaded.keyframe_times.back()));
+  }
   std::printf("bounds     %s  diagonal %.6g\n", format_box(bounds).c_str(),
               double(bounds.diagonal()));
   for (std::size_t k = 0; k < animation.keyframe_count(); ++k)
@@ -89,9 +105,9 @@ void add_info(CLI::App& app) {
   auto options = std::make_shared<InfoOptions>();
   CLI::App* command = app.add_subcommand(
       "info",
-      "Print an animation's triangle, vertex and keyframe counts, the bounds of each keyframe and "
-      "of their union, and how far vertices move between keyframes (mean and max step as a "
-      "fraction of the union's diagonal)");
+      "Print an animation's triangle, vertex and keyframe counts, a glTF file's animation "
+      "clips, the bounds of each keyframe and of their union, and how far vertices move between "
+      "keyframes (mean and max step as a fraction of the union's diagonal)");
   command->add_option("animation", options->animation, kAnimationHelp)->required();
   add_load_options(*command, options->load);
   command->add_flag("--json", options->json,

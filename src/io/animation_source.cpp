@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "bihrt/builtin/builtin_animations.hpp"
+#include "bihrt/io/gltf.hpp"
 #include "bihrt/io/md2.hpp"
 #include "bihrt/io/obj.hpp"
 
@@ -202,7 +203,7 @@ Error unknown_spec(std::string_view spec) {
                   std::string(exists ? "not an animation" : "no such file or directory") +
                       "; expected builtin:NAME (" + builtin_names() +
                       "), a directory of .obj keyframes, a printf pattern such as hand_%02d.obj, "
-                      "or a .obj, .md2 or .md3 file");
+                      "or a .obj, .gltf, .glb, .md2 or .md3 file");
 }
 
 }  // namespace
@@ -210,8 +211,15 @@ Error unknown_spec(std::string_view spec) {
 Result<LoadedAnimation> load_animation(std::string_view spec, const LoadOptions& options) {
   if (spec.starts_with(kBuiltinPrefix)) return load_builtin(spec.substr(kBuiltinPrefix.size()));
   const fs::path path(spec);
-  if (ends_with_nocase(spec, ".gltf") || ends_with_nocase(spec, ".glb"))
-    return error_at(std::string(spec), 0, "glTF is not supported yet");
+  if (ends_with_nocase(spec, ".gltf") || ends_with_nocase(spec, ".glb")) {
+    auto gltf = read_gltf(path, options);
+    if (!gltf) return gltf.error();
+    LoadedAnimation loaded{std::move(gltf->animation), path.stem().string(), 1.0f};
+    loaded.clips = std::move(gltf->clips);
+    loaded.clip = gltf->clip;
+    loaded.keyframe_times = std::move(gltf->keyframe_times);
+    return loaded;
+  }
   if (ends_with_nocase(spec, ".md2") || ends_with_nocase(spec, ".md3")) {
     auto model = read_quake_model(path, options.max_bytes);
     if (!model) return model.error();
