@@ -3,6 +3,7 @@
 // tiny, huge, axis-parallel rays).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <memory>
 #include <random>
 
@@ -108,6 +109,28 @@ TEST(BihHardGeometry, TinyAndHugeMeshes) {
         std::vector<Face>(soup.faces().begin(), soup.faces().end()), std::move(frames)));
     expect_all_strategies_match(scaled, {0.0f, 0.5f, 1.0f}, 2000);
   }
+}
+
+// A mesh 1e-37 thick: the global grid's 4096 cells over that extent are more per unit than a
+// float holds, and a centre's cell was NaN, an index out of its table (gltf_fuzzer, a skinned
+// mesh 1e-40 thick). Rays through the slab along z, well-conditioned, must find brute force's
+// hits; rays grazing it at 1e-37 are beyond what the trees promise (README, fuzzing).
+TEST(BihHardGeometry, ThinnerThanTheGridsCellsCanCount) {
+  const Animation soup = test::make_triangle_soup(800, 2, 0.1f, 3);
+  std::vector<std::vector<Vec3>> frames;
+  for (std::size_t k = 0; k < soup.keyframe_count(); ++k) {
+    frames.emplace_back(soup.keyframe(k).begin(), soup.keyframe(k).end());
+    for (Vec3& p : frames.back()) {
+      p.z *= 1e-37f;
+      if (std::fpclassify(p.z) == FP_SUBNORMAL) p.z = 0.0f;  // thin, not subnormal
+    }
+  }
+  const Animation thin = must(Animation::create(
+      std::vector<Face>(soup.faces().begin(), soup.faces().end()), std::move(frames)));
+  const std::vector<Ray> rays = test::make_z_grid_rays(thin, 30);
+  for (float time : {0.0f, 0.5f, 1.0f})
+    EXPECT_GT(test::expect_tree_strategies_answer_as_brute_force(thin, time, rays),
+              rays.size() / 4);
 }
 
 TEST(BihHardGeometry, DegenerateAndDuplicateTriangles) {

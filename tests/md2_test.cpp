@@ -8,6 +8,7 @@
 
 #include "bihrt/io/animation_source.hpp"
 #include "cli_runner.hpp"
+#include "strategy_checks.hpp"
 #include "temp_dir.hpp"
 
 namespace bihrt {
@@ -154,6 +155,42 @@ TEST(Md2Errors, IndexOutOfRangeAndNonFiniteScale) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   std::memcpy(scale.data() + h.frame_offset + h.frame_size * 3 + 4, &nan, 4);
   EXPECT_NE(md2_error(scale).find("frame 3: scale or translation not finite"), std::string::npos);
+}
+
+// md2_fuzzer: a frame whose scale (2.9e-38) made the mesh about 1e-37 across, thinner than
+// the BIH grid's cells per unit can count in a float (src/bih/global_grid.cpp). Two vertices
+// have subnormal x in frame 2, read as zeros.
+TEST(Md2, TinyFramesTraceAsBruteForceDoes) {
+  std::string bytes = "IDP2";
+  const std::int32_t header[16] = {8, 8, 8, 56, 0, 4, 0, 4, 0, 3, 68, 68, 68, 116, 284, 284};
+  bytes.append(reinterpret_cast<const char*>(header), sizeof header);
+  const std::int16_t triangles[4][6] = {
+      {0, 1, 2, 0, 0, 0}, {0, 3, 1, 0, 0, 0}, {1, 3, 2, 0, 0, 0}, {2, 3, 0, 0, 0, 0}};
+  bytes.append(reinterpret_cast<const char*>(triangles), sizeof triangles);
+  const float frames[3][6] = {{0.1f, 0.1f, 0.1f, -1, -1, 0},
+                              {2.865e-38f, 2.865e-38f, 2.865e-38f, 0, 0, 0},
+                              {1e-41f, 0.1f, 0.1f, 0, 0, 0}};
+  const std::uint8_t vertices[16] = {0, 0, 0, 0, 200, 0, 0, 0, 0, 200, 0, 0, 60, 60, 200, 0};
+  for (const auto& frame : frames) {
+    bytes.append(reinterpret_cast<const char*>(frame), sizeof frame);
+    bytes.append(16, '\0');
+    bytes.append(reinterpret_cast<const char*>(vertices), sizeof vertices);
+  }
+  auto loaded = parse_md2(bytes, "tiny.md2");
+  ASSERT_TRUE(loaded) << loaded.error().message;
+  EXPECT_EQ(loaded->keyframe(1)[1], Vec3(200 * 2.865e-38f, 0, 0));
+  EXPECT_EQ(loaded->keyframe(2)[1], Vec3(0, 0, 0));  // x = 200e-41 is subnormal
+  EXPECT_EQ(loaded->keyframe(2)[3], Vec3(0, 20, -6));
+  const std::vector<Ray> rays = test::make_z_grid_rays(*loaded, 20);
+  // Frames 1 and 2 are too small for any grid ray to hit; what matters is that every tree
+  // builds over them and agrees.
+  for (float time : {0.0f, 0.5f, 1.0f, 1.5f, 2.0f}) {
+    const std::size_t hits =
+        test::expect_tree_strategies_answer_as_brute_force(*loaded, time, rays);
+    if (time <= 0.5f) {
+      EXPECT_GT(hits, 0u) << time;
+    }
+  }
 }
 
 // ---------------------------------------------------------------------------------------------

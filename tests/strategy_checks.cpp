@@ -1,6 +1,7 @@
 #include "strategy_checks.hpp"
 
 #include <tbb/parallel_for.h>
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -160,6 +161,37 @@ void expect_tree_strategies_match_reference(const Animation& animation,
           << "too few hits to be a meaningful test";
     }
   }
+}
+
+std::vector<Ray> make_z_grid_rays(const Animation& animation, std::size_t side) {
+  const BBox box = animation.union_bounds();
+  std::vector<Ray> rays;
+  for (std::size_t i = 0; i < side; ++i)
+    for (std::size_t j = 0; j < side; ++j) {
+      const float x = box.min.x + (box.max.x - box.min.x) * (float(i) + 0.5f) / float(side);
+      const float y = box.min.y + (box.max.y - box.min.y) * (float(j) + 0.5f) / float(side);
+      rays.push_back({{x, y, box.max.z + 1.0f}, {0, 0, -1}});
+      rays.push_back({{x, y, box.min.z - 1.0f}, {0, 0, 1}});
+    }
+  return rays;
+}
+
+std::size_t expect_tree_strategies_answer_as_brute_force(const Animation& animation, float time,
+                                                         std::span<const Ray> rays) {
+  BruteForceStrategy reference(animation);
+  reference.prepare(time);
+  const Answers want = answers_of(reference, rays);
+  for (std::string_view name : kTreeStrategies) {
+    auto made = make_strategy(name, animation);
+    EXPECT_TRUE(made) << name;
+    if (!made) continue;
+    (*made)->prepare(time);
+    std::string first;
+    EXPECT_EQ(count_differences_from(**made, want, rays, first), 0u)
+        << name << " at T=" << time << ": " << first;
+  }
+  return std::size_t(
+      std::count_if(want.hits.begin(), want.hits.end(), [](const Hit& h) { return h.found(); }));
 }
 
 }  // namespace bihrt::test

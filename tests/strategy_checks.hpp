@@ -90,4 +90,13 @@ void expect_tree_strategies_match_reference(const Animation& animation,
                                             std::size_t rays_per_time, float min_hit_fraction,
                                             const BihConfig& config = {});
 
+/// Rays along -z and +z through a `side` x `side` grid over the xy extent of `animation`'s
+/// union box, starting a unit beyond it: well-conditioned rays for meshes that are not.
+std::vector<Ray> make_z_grid_rays(const Animation& animation, std::size_t side);
+
+/// The BIH strategies (kTreeStrategies), each prepared at `time`, answer `rays` as brute force
+/// does, bit for bit (count_differences_from). Returns how many of the rays hit.
+std::size_t expect_tree_strategies_answer_as_brute_force(const Animation& animation, float time,
+                                                         std::span<const Ray> rays);
+
 }  // namespace bihrt::test

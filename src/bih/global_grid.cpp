@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 #include <algorithm>
+#include <limits>
 
 namespace bihrt {
 
@@ -26,7 +27,13 @@ GlobalGrid::GlobalGrid(const BBox& bounds) {
     cells_[a] = 1u << bits[a];
     last_cell_[a] = float(cells_[a] - 1);
     const float e = bounds2_.extent()[a];
-    cells_per_unit_[a] = e > 0.0f ? float(cells_[a]) / e : 0.0f;
+    // An extent below about 1e-35 (4096 cells over it) would make this overflow to infinity,
+    // and a zero offset times infinity is NaN (gltf_fuzzer, a mesh 1e-40 thick): clamped to
+    // the largest float, such a thin axis keeps every centre in its first cells. Through double
+    // the quotient rounds as the float division did (53 >= 2 x 24 + 2 bits).
+    cells_per_unit_[a] = e > 0.0f ? float(std::min(double(cells_[a]) / double(e),
+                                                   double(std::numeric_limits<float>::max())))
+                                  : 0.0f;
     key_bits_[a].assign(cells_[a], 0u);
   }
   // Step s sets key bit (steps - 1 - s); an axis's coarsest cell bit goes to its first step.

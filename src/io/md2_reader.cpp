@@ -7,6 +7,7 @@
 #include "bihrt/io/md2.hpp"
 #include "binary_reader.hpp"
 #include "file_bytes.hpp"
+#include "subnormals.hpp"
 
 namespace bihrt {
 
@@ -15,9 +16,9 @@ namespace {
 using detail::ByteFields;
 using detail::error_at_byte;
 
-// z up to y up: a quarter turn about x.
+// z up to y up: a quarter turn about x. Subnormal coordinates become zeros (subnormals.hpp).
 Vec3 y_up(float x, float y, float z) {
-  return {x, z, -y};
+  return detail::subnormals_to_zero({x, z, -y});
 }
 
 std::string bytes_text(std::size_t size) {

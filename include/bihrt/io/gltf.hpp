@@ -14,7 +14,8 @@
 // CUBICSPLINE (Hermite with the key interval's tangents; rotations renormalised), held before
 // the first key and after the last. A morphed position is the base plus the weighted target
 // displacements; a skinned one is sum_i w_i * world(joint_i) * inverseBind_i * p, the mesh
-// node's own transform ignored. Normals are recomputed from the posed positions.
+// node's own transform ignored. Normals are recomputed from the posed positions; a subnormal
+// posed coordinate is read as a zero (src/io/subnormals.hpp).
 //
 // Keyframes: by default one per key time of the clip (the sorted union over its channels'
 // inputs), so the animation's time T = k is key time k; LoadOptions::keyframes = N samples N

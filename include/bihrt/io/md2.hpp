@@ -4,8 +4,9 @@
 // a per-frame scale and translation. MD3 (1999): several surfaces, each with its own vertices
 // (int16, 1/64 unit) for every frame; they are merged into one mesh, surface after surface.
 // Both store z up; the reader turns them to bihrt's y up, (x, y, z) -> (x, z, -y), a rotation,
-// so the winding and the handedness stay as they were. Texture coordinates, skins, normals
-// (recomputed from the positions) and MD3 tags are not read.
+// so the winding and the handedness stay as they were; a subnormal coordinate is read as a zero
+// (src/io/subnormals.hpp). Texture coordinates, skins, normals (recomputed from the positions)
+// and MD3 tags are not read.
 //
 // Every count and offset of the header is checked against the file's size before anything is
 // allocated, and what the animation would need against LoadOptions::max_bytes. Errors name the
