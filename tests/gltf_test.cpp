@@ -285,6 +285,30 @@ TEST(Gltf, LoadAnimationReadsExternalBuffersAndGlb) {
   EXPECT_EQ(error.error().message.rfind(missing + ": ", 0), 0u) << error.error().message;
 }
 
+// Two animated samples of Debian's assimp-testmodels (scripts/setup.sh installs it): the glTF
+// tutorial's simple skin and Khronos' morphing cube load with the triangle and key-time counts
+// their JSON gives (one mesh node, one sampler input each), and they move.
+TEST(GltfSamples, AssimpTestModelsAnimate) {
+  const std::string root = "/usr/share/assimp/models/glTF2/";
+  for (const std::string name :
+       {"simple_skin/simple_skin.gltf",
+        "glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf"}) {
+    const std::string text = test::read_text(root + name);
+    ASSERT_FALSE(text.empty()) << root + name << " is missing: run scripts/setup.sh";
+    const nlohmann::json json = nlohmann::json::parse(text);
+    const auto& accessors = json["accessors"];
+    const std::size_t indices =
+        accessors[json["meshes"][0]["primitives"][0]["indices"].get<std::size_t>()]["count"];
+    const std::size_t keys =
+        accessors[json["animations"][0]["samplers"][0]["input"].get<std::size_t>()]["count"];
+    auto loaded = load_animation(root + name);
+    ASSERT_TRUE(loaded) << loaded.error().message;
+    EXPECT_EQ(loaded->animation.triangle_count(), indices / 3) << name;
+    EXPECT_EQ(loaded->animation.keyframe_count(), keys) << name;
+    EXPECT_GT(loaded->animation.motion_stats().max_step, 0.01) << name;
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Bad input: each is an error naming the file and what is wrong.
 
