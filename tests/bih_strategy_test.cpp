@@ -133,6 +133,33 @@ TEST(BihHardGeometry, ThinnerThanTheGridsCellsCanCount) {
               rays.size() / 4);
 }
 
+// Coordinates near the largest float: doubled for the grid they are infinite, and a centre's
+// cell was NaN (md2_fuzzer). Every strategy builds and traces; what it hits so far out is not
+// held to brute force (README, fuzzing), but a hit must be a triangle of the mesh.
+TEST(BihHardGeometry, CoordinatesNearTheLargestFloat) {
+  const Animation soup = test::make_triangle_soup(300, 2, 0.1f, 7);
+  std::vector<std::vector<Vec3>> frames;
+  for (std::size_t k = 0; k < soup.keyframe_count(); ++k) {
+    frames.emplace_back(soup.keyframe(k).begin(), soup.keyframe(k).end());
+    frames.back()[0] = {-2.5e38f, 1.5e17f, -5e17f};
+    frames.back()[1] = {2.5e38f, -2.5e38f, 3e38f};
+  }
+  const Animation huge = must(Animation::create(
+      std::vector<Face>(soup.faces().begin(), soup.faces().end()), std::move(frames)));
+  const std::vector<Ray> rays = test::make_z_grid_rays(huge, 10);
+  for (std::string_view name : test::kTreeStrategies) {
+    auto made = make_strategy(name, huge);
+    ASSERT_TRUE(made) << name;
+    for (float time : {0.0f, 0.5f, 1.0f}) {
+      (*made)->prepare(time);
+      for (const Ray& ray : rays) {
+        const Hit hit = (*made)->intersect(ray);
+        EXPECT_TRUE(!hit.found() || hit.prim < huge.triangle_count()) << name;
+      }
+    }
+  }
+}
+
 TEST(BihHardGeometry, DegenerateAndDuplicateTriangles) {
   const Animation soup = test::make_triangle_soup(500, 2, 0.05f, 9);
   std::vector<Face> faces(soup.faces().begin(), soup.faces().end());

@@ -2,11 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
 
 #include "bihrt/io/animation_source.hpp"
+#include "bihrt/strategies.hpp"
 #include "cli_runner.hpp"
 #include "strategy_checks.hpp"
 #include "temp_dir.hpp"
@@ -157,25 +159,34 @@ TEST(Md2Errors, IndexOutOfRangeAndNonFiniteScale) {
   EXPECT_NE(md2_error(scale).find("frame 3: scale or translation not finite"), std::string::npos);
 }
 
-// md2_fuzzer: a frame whose scale (2.9e-38) made the mesh about 1e-37 across, thinner than
-// the BIH grid's cells per unit can count in a float (src/bih/global_grid.cpp). Two vertices
-// have subnormal x in frame 2, read as zeros.
-TEST(Md2, TinyFramesTraceAsBruteForceDoes) {
+// A tetrahedron of 4 vertices (bytes (0,0,0), (200,0,0), (0,200,0), (60,60,200)) over frames
+// given as {scale, translate}, the layout of the fuzzers' MD2 seed.
+std::string tetrahedron_md2(const std::vector<std::array<float, 6>>& frames) {
   std::string bytes = "IDP2";
-  const std::int32_t header[16] = {8, 8, 8, 56, 0, 4, 0, 4, 0, 3, 68, 68, 68, 116, 284, 284};
+  const auto frame_count = std::int32_t(frames.size());
+  const std::int32_t end = 116 + 56 * frame_count;
+  const std::int32_t header[16] = {8, 8,           8,  56, 0,  4,   0,   4,
+                                   0, frame_count, 68, 68, 68, 116, end, end};
   bytes.append(reinterpret_cast<const char*>(header), sizeof header);
   const std::int16_t triangles[4][6] = {
       {0, 1, 2, 0, 0, 0}, {0, 3, 1, 0, 0, 0}, {1, 3, 2, 0, 0, 0}, {2, 3, 0, 0, 0, 0}};
   bytes.append(reinterpret_cast<const char*>(triangles), sizeof triangles);
-  const float frames[3][6] = {{0.1f, 0.1f, 0.1f, -1, -1, 0},
-                              {2.865e-38f, 2.865e-38f, 2.865e-38f, 0, 0, 0},
-                              {1e-41f, 0.1f, 0.1f, 0, 0, 0}};
   const std::uint8_t vertices[16] = {0, 0, 0, 0, 200, 0, 0, 0, 0, 200, 0, 0, 60, 60, 200, 0};
   for (const auto& frame : frames) {
-    bytes.append(reinterpret_cast<const char*>(frame), sizeof frame);
+    bytes.append(reinterpret_cast<const char*>(frame.data()), 24);
     bytes.append(16, '\0');
     bytes.append(reinterpret_cast<const char*>(vertices), sizeof vertices);
   }
+  return bytes;
+}
+
+// md2_fuzzer: a frame whose scale (2.9e-38) made the mesh about 1e-37 across, thinner than
+// the BIH grid's cells per unit can count in a float (src/bih/global_grid.cpp). Two vertices
+// have subnormal x in frame 2, read as zeros.
+TEST(Md2, TinyFramesTraceAsBruteForceDoes) {
+  const std::string bytes = tetrahedron_md2({{0.1f, 0.1f, 0.1f, -1, -1, 0},
+                                             {2.865e-38f, 2.865e-38f, 2.865e-38f, 0, 0, 0},
+                                             {1e-41f, 0.1f, 0.1f, 0, 0, 0}});
   auto loaded = parse_md2(bytes, "tiny.md2");
   ASSERT_TRUE(loaded) << loaded.error().message;
   EXPECT_EQ(loaded->keyframe(1)[1], Vec3(200 * 2.865e-38f, 0, 0));
@@ -189,6 +200,30 @@ TEST(Md2, TinyFramesTraceAsBruteForceDoes) {
         test::expect_tree_strategies_answer_as_brute_force(*loaded, time, rays);
     if (time <= 0.5f) {
       EXPECT_GT(hits, 0u) << time;
+    }
+  }
+}
+
+// md2_fuzzer: a frame translated to -2.5e38, whose doubled coordinates in the BIH grid are
+// infinite (inf - inf made a centre's cell NaN). Every tree strategy builds and traces it; so
+// far out the hits are not held to brute force's (README, fuzzing), but each is a triangle.
+TEST(Md2, HugeFramesBuildEveryTree) {
+  const std::string bytes = tetrahedron_md2({{0.1f, 0.1f, 0.1f, -1, -1, 0},
+                                             {0.1f, 0.1f, 0.1f, -2.5e38f, 1e17f, -5e17f},
+                                             {0.1f, 0.2f, 0.1f, -1, -1, 0}});
+  auto loaded = parse_md2(bytes, "huge.md2");
+  ASSERT_TRUE(loaded) << loaded.error().message;
+  EXPECT_EQ(loaded->keyframe(1)[0], Vec3(-2.5e38f, -5e17f, -1e17f));
+  const std::vector<Ray> rays = test::make_z_grid_rays(*loaded, 8);
+  for (std::string_view name : test::kTreeStrategies) {
+    auto made = make_strategy(name, *loaded);
+    ASSERT_TRUE(made) << name;
+    for (float time : {0.0f, 0.5f, 1.0f, 2.0f}) {
+      (*made)->prepare(time);
+      for (const Ray& ray : rays) {
+        const Hit hit = (*made)->intersect(ray);
+        EXPECT_TRUE(!hit.found() || hit.prim < 4) << name;
+      }
     }
   }
 }

@@ -42,8 +42,11 @@ class GlobalGrid {
   std::uint32_t key_of_center2(const Vec3& center2) const {
     const auto axis_bits = [&](int a, float coordinate) {
       // Clamped in float: the centre of a box on the far face falls just past the last cell.
+      // The argument order sends NaN to cell 0 (std::max returns its first argument unless
+      // the second is greater): a mesh beyond +-1.7e38 has infinite doubled coordinates, and
+      // inf - inf is NaN (md2_fuzzer). Any cell gives a correct tree, planes come from boxes.
       const float cell = (coordinate - bounds2_.min[a]) * cells_per_unit_[a];
-      return key_bits_[a][std::uint32_t(std::min(std::max(cell, 0.0f), last_cell_[a]))];
+      return key_bits_[a][std::uint32_t(std::min(last_cell_[a], std::max(0.0f, cell)))];
     };
     return axis_bits(0, center2.x) | axis_bits(1, center2.y) | axis_bits(2, center2.z);
   }
