@@ -1,7 +1,6 @@
 #include "animation_options.hpp"
 
 #include <cstdint>
-#include <memory>
 
 namespace bihrt::cli {
 
@@ -14,8 +13,7 @@ void add_load_options(CLI::App& command, LoadOptions& options) {
                   "glTF: sample the clip at N evenly spaced times (default: at its own key "
                   "times)")
       ->check(CLI::Range(std::size_t(1), std::size_t(1) << 24));
-  // The limit in MiB, turned into bytes once parsing is done.
-  auto mib = std::make_shared<std::uint64_t>(kDefaultMaxLoadBytes >> 20);
+  // The limit in MiB, stored in bytes.
   command
       .add_option_function<std::uint64_t>(
           "--max-load-mb", [&options](std::uint64_t value) { options.max_bytes = value << 20; },
