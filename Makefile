@@ -58,7 +58,7 @@ ASAN_EXCLUDE ?= BuiltinStrategies\..*/(hand|ben|fairy) |BenchCli\.QuickRunsEvery
 # (and its dictionary fuzz/NAME.dict, if any).
 # What a run adds to the corpus stays in $(FUZZ_BUILD)/corpus/NAME; an input that fails is
 # written to $(FUZZ_BUILD)/artifacts/ and fails the run.
-FUZZ_TARGETS = obj ray_file
+FUZZ_TARGETS = obj ray_file gltf md2
 fuzz: setup
 	@cmake -S . -B $(FUZZ_BUILD) -DCMAKE_CXX_COMPILER=$(CLANG_CXX) -DCMAKE_BUILD_TYPE=Release \
 	  -DBIHRT_BUILD_FUZZERS=ON -DBIHRT_SANITIZE=address,undefined -DBIHRT_BUILD_TESTS=OFF \

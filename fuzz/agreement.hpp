@@ -103,4 +103,17 @@ class Agreement {
   std::vector<std::uint8_t> occluded_;
 };
 
+/// Rays from outside a mesh's box towards its centre along the six axis directions and a
+/// diagonal, and one from the centre outwards.
+inline std::vector<Ray> rays_towards(const BBox& box) {
+  const Vec3 centre = box.center();
+  const float reach = box.diagonal() + 1.0f;
+  const Vec3 directions[] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0},          {0, -1, 0},
+                             {0, 0, 1}, {0, 0, -1}, {0.3f, -0.5f, 0.8f}};
+  std::vector<Ray> rays;
+  for (const Vec3& d : directions) rays.push_back({centre - d * reach, d});
+  rays.push_back({centre, {0.6f, 0.7f, -0.2f}});
+  return rays;
+}
+
 }  // namespace bihrt::fuzz

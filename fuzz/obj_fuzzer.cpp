@@ -12,22 +12,6 @@
 #include "agreement.hpp"
 #include "bihrt/io/obj.hpp"
 
-namespace {
-
-// Rays from outside the mesh's box towards its centre, and one from the centre outwards.
-std::vector<bihrt::Ray> rays_at(const bihrt::BBox& box) {
-  const bihrt::Vec3 centre = box.center();
-  const float reach = box.diagonal() + 1.0f;
-  const bihrt::Vec3 directions[] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0},          {0, -1, 0},
-                                    {0, 0, 1}, {0, 0, -1}, {0.3f, -0.5f, 0.8f}};
-  std::vector<bihrt::Ray> rays;
-  for (const bihrt::Vec3& d : directions) rays.push_back({centre - d * reach, d});
-  rays.push_back({centre, {0.6f, 0.7f, -0.2f}});
-  return rays;
-}
-
-}  // namespace
-
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   auto mesh = bihrt::parse_obj(text, "fuzz.obj");
@@ -36,6 +20,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   keyframes.push_back(std::move(mesh->positions));
   auto animation = bihrt::Animation::create(std::move(mesh->faces), std::move(keyframes));
   if (!animation) return 0;
-  bihrt::fuzz::Agreement(*animation).check(0.0f, rays_at(animation->union_bounds()));
+  bihrt::fuzz::Agreement(*animation)
+      .check(0.0f, bihrt::fuzz::rays_towards(animation->union_bounds()));
   return 0;
 }
