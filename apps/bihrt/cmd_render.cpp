@@ -20,6 +20,7 @@
 #include "bihrt/render/renderer.hpp"
 #include "bihrt/strategies.hpp"
 #include "cli.hpp"
+#include "image_size.hpp"
 #include "progress.hpp"
 #include "strategy_options.hpp"
 
@@ -29,7 +30,6 @@ namespace bihrt::cli {
 
 namespace {
 
-constexpr int kMaxImageSide = 8192;
 constexpr const char* kDefaultImage = "bihrt.png";
 constexpr const char* kDefaultFramePattern = "out/frame_%04d.png";
 
@@ -53,31 +53,6 @@ struct RenderCommand {
   const CLI::Option* time_option = nullptr;
   const CLI::Option* frames_option = nullptr;
 };
-
-struct ImageSize {
-  int width = 0;
-  int height = 0;
-};
-
-ImageSize parse_size(const std::string& text) {
-  const std::size_t x = text.find('x');
-  const auto side = [&](const std::string& part) {
-    std::size_t used = 0;
-    long value = -1;
-    try {
-      value = std::stol(part, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != part.size() || value < 1 || value > kMaxImageSide)
-      throw UserError("--size '" + text + "': expected WIDTHxHEIGHT, each from 1 to " +
-                      std::to_string(kMaxImageSide) + ", e.g. 800x600");
-    return static_cast<int>(value);
-  };
-  if (x == std::string::npos)
-    throw UserError("--size '" + text + "': expected WIDTHxHEIGHT, e.g. 800x600");
-  return {side(text.substr(0, x)), side(text.substr(x + 1))};
-}
 
 Vec3 parse_vec3(const std::string& text, const char* flag) {
   Vec3 v;
