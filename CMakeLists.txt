@@ -38,6 +38,17 @@ find_package(Threads REQUIRED)
 find_package(TBB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+# `bihrt view` needs a window (SDL2) and its controls (Dear ImGui); without them the command
+# is still there and says that this build has no viewer.
+find_package(SDL2 QUIET)
+pkg_check_modules(IMGUI QUIET IMPORTED_TARGET imgui)
+if(SDL2_FOUND AND IMGUI_FOUND)
+  set(bihrt_viewer_default ON)
+else()
+  set(bihrt_viewer_default OFF)
+endif()
+option(BIHRT_WITH_VIEWER "Build the window of `bihrt view` (SDL2 and Dear ImGui)"
+       ${bihrt_viewer_default})
 
 # Warnings and machine flags are interface targets so that every target opts in the same way.
 add_library(bihrt_warnings INTERFACE)

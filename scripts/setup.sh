@@ -10,6 +10,8 @@ packages=(
   libtbb-dev libembree-dev
   libcli11-dev nlohmann-json3-dev libstb-dev
   clang-14 libclang-rt-14-dev
+  libsdl2-dev libimgui-dev
+  xvfb xauth ffmpeg
 )
 
 missing=()

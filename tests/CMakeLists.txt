@@ -23,6 +23,10 @@ foreach(source IN LISTS bihrt_test_sources)
     add_dependencies(${name} bihrt_cli)
     target_compile_definitions(${name} PRIVATE BIHRT_CLI_PATH="$<TARGET_FILE:bihrt_cli>")
   endif()
+  if(BIHRT_WITH_VIEWER)
+    # view_test runs the window where the build has one, and the error where it has none.
+    target_compile_definitions(${name} PRIVATE BIHRT_WITH_VIEWER=1)
+  endif()
   set(bihrt_test_timeout 300)
   if(name STREQUAL "builtin_strategy_test")
     # Every strategy against brute force on 50,000 rays of each built-in: the fairy alone takes

@@ -684,6 +684,9 @@ TEST(CliCommands, EveryCommandsHelpNamesItsOptions) {
       {"render",
        {"--strategy", "--size", "--time", "--frames", "--out", "--shadows", "--ao", "--eye",
         "--look-at", "--up", "--fov", "--video", "--fps", "--shutter", "--spp", "--threads"}},
+      {"view",
+       {"--strategy", "--size", "--window", "--time", "--speed", "--paused", "--shadows", "--ao",
+        "--frames", "--screenshot", "--hide-overlay", "xvfb-run"}},
   };
   for (const auto& [command, names] : options) {
     SCOPED_TRACE(command);
@@ -694,7 +697,7 @@ TEST(CliCommands, EveryCommandsHelpNamesItsOptions) {
       EXPECT_NE(run.out.find(name), std::string::npos) << name << " in\n" << run.out;
   }
   // Commands that trace name every strategy they accept.
-  for (const std::string command : {"stats", "trace", "render"}) {
+  for (const std::string command : {"stats", "trace", "render", "view"}) {
     const CliRun run = run_cli(dir, {command, "--help"});
     for (std::string_view name : strategy_names())
       EXPECT_NE(run.out.find(name), std::string::npos) << command << ": " << name;
@@ -705,7 +708,7 @@ TEST(CliCommands, TopLevelHelpListsEveryCommand) {
   const TempDir dir;
   const CliRun run = run_cli(dir, {"--help"});
   EXPECT_EQ(run.exit_code, 0) << run.err;
-  for (const char* command : {"info", "export", "stats", "trace", "render"})
+  for (const char* command : {"info", "export", "stats", "trace", "render", "bench", "view"})
     EXPECT_NE(run.out.find(command), std::string::npos) << command << " in\n" << run.out;
 }
 

@@ -9,4 +9,14 @@ target_link_libraries(bihrt_cli PRIVATE bihrt CLI11::CLI11 nlohmann_json::nlohma
 if(BIHRT_WITH_EMBREE)
   target_link_libraries(bihrt_cli PRIVATE bihrt_embree)
 endif()
+if(BIHRT_WITH_VIEWER)
+  # The window and its panel, in viewer/: SDL2 and Dear ImGui stay out of the library.
+  find_package(SDL2 REQUIRED)
+  pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+  target_sources(bihrt_cli PRIVATE viewer/viewer.cpp viewer/imgui_sdl_renderer.cpp)
+  # viewer/ includes the tool's own headers (cli.hpp, ...) as its neighbours do.
+  target_include_directories(bihrt_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(bihrt_cli PRIVATE SDL2::SDL2 PkgConfig::IMGUI)
+  target_compile_definitions(bihrt_cli PRIVATE BIHRT_WITH_VIEWER=1)
+endif()
 install(TARGETS bihrt_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
