@@ -6,10 +6,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -527,6 +529,49 @@ TEST(CliRender, FramesFollowThePatternIntoDirectoriesItCreates) {
     EXPECT_EQ(info.width, 24);
     EXPECT_EQ(info.height, 16);
   }
+}
+
+/// The standard output of a shell command line, and its exit code.
+std::pair<std::string, int> shell_output(const std::string& command) {
+  std::string out;
+  FILE* pipe = ::popen(command.c_str(), "r");
+  if (pipe == nullptr) return {"", -1};
+  char buffer[256];
+  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) out += buffer;
+  const int status = ::pclose(pipe);
+  return {out, WIFEXITED(status) ? WEXITSTATUS(status) : -1};
+}
+
+TEST(CliRender, VideoHasEveryFrameAtTheSizeAndRateAsked) {
+  // The real encoder, not a stand-in: the set-up installs Debian's ffmpeg, whose ffprobe then
+  // counts the frames the video really holds.
+  const auto [ffprobe_path, which] = shell_output("command -v ffprobe");
+  ASSERT_EQ(which, 0) << "ffprobe is not on PATH: install ffmpeg (scripts/setup.sh does)";
+  const TempDir dir;
+  const fs::path video = dir.path() / "clip" / "doll.mp4";
+  const CliRun run =
+      run_cli(dir, {"render", "builtin:doll", "--size", "48x32", "--frames", "7", "--fps", "12",
+                    "--out", (dir.path() / "f_%02d.png").string(), "--video", video.string()});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.out.find(video.string() + ": 7 frames at 12 fps"), std::string::npos) << run.out;
+  std::string command =
+      "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+      "stream=width,height,nb_read_frames,r_frame_rate -of "
+      "default=noprint_wrappers=1 ";
+  test::append_quoted(command, video.string());
+  const auto [probe, probe_code] = shell_output(command);
+  ASSERT_EQ(probe_code, 0) << probe;
+  std::map<std::string, std::string> stream;
+  std::istringstream lines(probe);
+  for (std::string line; std::getline(lines, line);)
+    if (const std::size_t eq = line.find('='); eq != std::string::npos)
+      stream[line.substr(0, eq)] = line.substr(eq + 1);
+  EXPECT_EQ(stream["width"], "48") << probe;
+  EXPECT_EQ(stream["height"], "32") << probe;
+  EXPECT_EQ(stream["nb_read_frames"], "7") << probe;
+  EXPECT_EQ(stream["r_frame_rate"], "12/1") << probe;
+  // ffmpeg wrote to a temporary file renamed into place: nothing else is left beside it.
+  EXPECT_EQ(files_in(video.parent_path()), (std::vector<std::string>{"doll.mp4"}));
 }
 
 TEST(CliRender, AFrameThatCannotBeWrittenStopsWithAnErrorAndLeavesNoPartialFile) {
