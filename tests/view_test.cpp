@@ -167,8 +167,9 @@ Picture read_png(const fs::path& path) {
   return picture;
 }
 
-// What view prints after --screenshot: "OUT: WxH window after N frames, the last at T=T with
-// STRATEGY, rendered at WxH; panel at X,Y size WxH" (or "panel hidden").
+// What view prints after --frames N --screenshot OUT: "N frames with STRATEGY at WxH, the last
+// at T=T; per frame: ..." and "OUT: the WxH window after the last frame; panel at X,Y size WxH"
+// (or "panel hidden").
 struct ShotReport {
   std::string time;
   int panel_x = 0, panel_y = 0, panel_width = 0, panel_height = 0;
@@ -178,7 +179,7 @@ struct ShotReport {
 std::optional<ShotReport> parse_report(const std::string& out) {
   std::smatch match;
   ShotReport report;
-  if (!std::regex_search(out, match, std::regex("the last at T=([^ ]+) with"))) return std::nullopt;
+  if (!std::regex_search(out, match, std::regex("the last at T=([^;]+);"))) return std::nullopt;
   report.time = match[1];
   if (std::regex_search(out, match, std::regex("panel at (\\d+),(\\d+) size (\\d+)x(\\d+)"))) {
     report.panel = true;

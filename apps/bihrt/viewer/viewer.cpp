@@ -218,6 +218,7 @@ class Viewer {
 
   std::deque<FrameRecord> history_;
   double last_frame_end_s_ = 0.0;
+  FrameRecord totals_;  // sums over every frame, for --frames' summary
   std::string status_;
   double status_until_s_ = 0.0;
   ImVec2 panel_pos_{0.0f, 0.0f}, panel_size_{0.0f, 0.0f};  // as last drawn; 0: hidden
@@ -480,6 +481,9 @@ void Viewer::render_frame() {
                                              : 1000.0 * (record.end_s - last_frame_end_s_);
   last_frame_end_s_ = record.end_s;
   history_.push_back(record);
+  totals_.prepare_ms += record.prepare_ms;
+  totals_.trace_ms += record.trace_ms;
+  totals_.shade_ms += record.shade_ms;
   while (!history_.empty() && history_.front().end_s < record.end_s - kGraphSeconds)
     history_.pop_front();
 }
@@ -647,11 +651,14 @@ void Viewer::finish(std::size_t frames) {
   SDL_GetRendererOutputSize(screen_.get(), &width, &height);
   char time[32];
   std::snprintf(time, sizeof time, "%.9g", double(time_));
-  if (settings_.screenshot.empty()) {
-    std::printf("%zu frames, the last at T=%s with %s\n", frames, time,
-                settings_.strategies[strategy_index_].c_str());
-    return;
-  }
+  const double n = double(frames);
+  std::printf(
+      "%zu frames with %s at %dx%d, the last at T=%s; per frame: build/update %.2f ms, trace "
+      "%.2f ms, shade %.2f ms\n",
+      frames, settings_.strategies[strategy_index_].c_str(), texture_size_.width,
+      texture_size_.height, time, totals_.prepare_ms / n, totals_.trace_ms / n,
+      totals_.shade_ms / n);
+  if (settings_.screenshot.empty()) return;
   Image shot(width, height);
   if (SDL_RenderReadPixels(screen_.get(), nullptr, SDL_PIXELFORMAT_RGB24, shot.pixels().data(),
                            3 * width) != 0)
@@ -669,11 +676,8 @@ void Viewer::finish(std::size_t frames) {
     std::snprintf(panel, sizeof panel, "panel at %d,%d size %dx%d", static_cast<int>(panel_pos_.x),
                   static_cast<int>(panel_pos_.y), static_cast<int>(std::ceil(panel_size_.x)),
                   static_cast<int>(std::ceil(panel_size_.y)));
-  std::printf(
-      "%s: %dx%d window after %zu frames, the last at T=%s with %s, rendered at %dx%d; %s\n",
-      out.string().c_str(), width, height, frames, time,
-      settings_.strategies[strategy_index_].c_str(), texture_size_.width, texture_size_.height,
-      panel);
+  std::printf("%s: the %dx%d window after the last frame; %s\n", out.string().c_str(), width,
+              height, panel);
 }
 
 void Viewer::show_status(std::string text) {
