@@ -37,10 +37,14 @@ tsan: setup
 	  --gtest_filter=AutoStrategy.CountsEveryRayWhenManyThreadsTraceAtOnce
 
 # Every test again under AddressSanitizer and UndefinedBehaviorSanitizer, in a build of their
-# own; the first report fails the test (-fno-sanitize-recover, halt_on_error).
+# own; the first report fails the test (-fno-sanitize-recover, halt_on_error). Without the
+# viewer's window: at exit LeakSanitizer reports what libdbus and the X libraries SDL loads
+# keep (1 KB in 3 blocks), and once SDL_Quit has unloaded those libraries no suppression can
+# name them; the view tests then check the command's no-viewer error instead.
 asan: setup
 	@cmake -S . -B $(ASAN_BUILD) -DCMAKE_CXX_COMPILER=$(CLANG_CXX) -DCMAKE_BUILD_TYPE=Release \
-	  -DBIHRT_SANITIZE=address,undefined -DBIHRT_BUILD_BENCH=OFF -DBIHRT_WITH_EMBREE=OFF > /dev/null
+	  -DBIHRT_SANITIZE=address,undefined -DBIHRT_BUILD_BENCH=OFF -DBIHRT_WITH_EMBREE=OFF \
+	  -DBIHRT_WITH_VIEWER=OFF > /dev/null
 	@cmake --build $(ASAN_BUILD) -j $(JOBS)
 	ASAN_OPTIONS="halt_on_error=1 detect_stack_use_after_return=1" \
 	  UBSAN_OPTIONS="halt_on_error=1 print_stacktrace=1" \

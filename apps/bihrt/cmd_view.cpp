@@ -39,8 +39,8 @@ struct ViewCommand {
 };
 
 #if BIHRT_WITH_VIEWER
-// The window at start, when --window is not given: the render scaled up by a whole factor to
-// about this size, so pixels stay square and sharp.
+// The window at start, when --window is not given: the render scaled up by the largest whole
+// factor that keeps its longer side within this, so pixels stay square and sharp.
 constexpr int kDefaultWindowSide = 800;
 
 ImageSize default_window(ImageSize render) {
@@ -54,8 +54,9 @@ void run_view(const ViewCommand& command) {
 #if !BIHRT_WITH_VIEWER
   (void)command;
   throw UserError(
-      "view: this bihrt was built without the viewer (BIHRT_WITH_VIEWER is off: SDL2 or Dear "
-      "ImGui was missing); install libsdl2-dev and libimgui-dev and build again");
+      "view: this bihrt was built without the viewer (BIHRT_WITH_VIEWER=OFF, the default "
+      "where SDL2 or Dear ImGui is missing); install libsdl2-dev and libimgui-dev and build "
+      "again");
 #else
   ViewSettings settings;
   settings.size = parse_size(command.size, "--size");
@@ -113,9 +114,10 @@ void add_view(CLI::App& app) {
                    "Render resolution WIDTHxHEIGHT at start, each 1 to 8192; the panel and [ ] "
                    "change it from a quarter to twice this")
       ->capture_default_str();
-  view->add_option("--window", command->window,
-                   "Window size WIDTHxHEIGHT at start (default: --size times the whole factor "
-                   "that brings it nearest 800 pixels); the window can be resized");
+  view->add_option(
+      "--window", command->window,
+      "Window size WIDTHxHEIGHT at start (default: --size times the largest whole factor "
+      "that keeps its longer side within 800 pixels, at least 1); the window can be resized");
   view->add_option("--time,-t", command->time,
                    "Global animation time T to start at, from 0 to K-1 for K keyframes");
   view->add_option("--speed", command->speed,
