@@ -134,9 +134,9 @@ class Xvfb {
   std::string display_;
 };
 
-// The test's own X server, as DISPLAY of the commands it runs; the reason it has none, where
-// it has none, is a GTEST_SKIP, except under CI, whose set-up installs Xvfb: there a missing X
-// server is a failure.
+// The test's own X server, as DISPLAY of the commands it runs, and SDL told to use it rather
+// than a Wayland session the tests may run in. Where none can start, the reason is a
+// GTEST_SKIP, except under CI, whose set-up installs Xvfb: there it is a failure.
 #define BIHRT_START_XVFB(server)                                              \
   std::string why_no_x;                                                       \
   std::optional<Xvfb> server = Xvfb::start(why_no_x);                         \
@@ -144,7 +144,8 @@ class Xvfb {
     if (std::getenv("CI") != nullptr) FAIL() << "no X server: " << why_no_x;  \
     GTEST_SKIP() << "no X server can start here, so no window: " << why_no_x; \
   }                                                                           \
-  ::setenv("DISPLAY", server->display().c_str(), 1)
+  ::setenv("DISPLAY", server->display().c_str(), 1);                          \
+  ::setenv("SDL_VIDEODRIVER", "x11", 1)
 
 struct Picture {
   int width = 0, height = 0;
