@@ -44,6 +44,17 @@ find_package(nlohmann_json 3 REQUIRED)
 # off, so that -Werror judges bihrt's code alone.
 find_file(BIHRT_TINYGLTF_HEADER tiny_gltf.h REQUIRED)
 set_source_files_properties(src/io/tiny_gltf.cpp PROPERTIES COMPILE_OPTIONS -w)
+# `bihrt view` needs a window (SDL2) and its controls (Dear ImGui); without them the command
+# is still there and says that this build has no viewer.
+find_package(SDL2 QUIET)
+pkg_check_modules(IMGUI QUIET IMPORTED_TARGET imgui)
+if(SDL2_FOUND AND IMGUI_FOUND)
+  set(bihrt_viewer_default ON)
+else()
+  set(bihrt_viewer_default OFF)
+endif()
+option(BIHRT_WITH_VIEWER "Build the window of `bihrt view` (SDL2 and Dear ImGui)"
+       ${bihrt_viewer_default})
 
 # Warnings and machine flags are interface targets so that every target opts in the same way.
 add_library(bihrt_warnings INTERFACE)

@@ -11,6 +11,8 @@ packages=(
   libcli11-dev nlohmann-json3-dev libstb-dev libtinygltf-dev
   assimp-testmodels
   clang-14 libclang-rt-14-dev
+  libsdl2-dev libimgui-dev
+  xvfb xauth ffmpeg
 )
 
 missing=()

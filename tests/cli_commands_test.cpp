@@ -6,10 +6,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -529,6 +531,49 @@ TEST(CliRender, FramesFollowThePatternIntoDirectoriesItCreates) {
   }
 }
 
+/// The standard output of a shell command line, and its exit code.
+std::pair<std::string, int> shell_output(const std::string& command) {
+  std::string out;
+  FILE* pipe = ::popen(command.c_str(), "r");
+  if (pipe == nullptr) return {"", -1};
+  char buffer[256];
+  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) out += buffer;
+  const int status = ::pclose(pipe);
+  return {out, WIFEXITED(status) ? WEXITSTATUS(status) : -1};
+}
+
+TEST(CliRender, VideoHasEveryFrameAtTheSizeAndRateAsked) {
+  // The real encoder, not a stand-in: the set-up installs Debian's ffmpeg, whose ffprobe then
+  // counts the frames the video really holds.
+  const auto [ffprobe_path, which] = shell_output("command -v ffprobe");
+  ASSERT_EQ(which, 0) << "ffprobe is not on PATH: install ffmpeg (scripts/setup.sh does)";
+  const TempDir dir;
+  const fs::path video = dir.path() / "clip" / "doll.mp4";
+  const CliRun run =
+      run_cli(dir, {"render", "builtin:doll", "--size", "48x32", "--frames", "7", "--fps", "12",
+                    "--out", (dir.path() / "f_%02d.png").string(), "--video", video.string()});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.out.find(video.string() + ": 7 frames at 12 fps"), std::string::npos) << run.out;
+  std::string command =
+      "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+      "stream=width,height,nb_read_frames,r_frame_rate -of "
+      "default=noprint_wrappers=1 ";
+  test::append_quoted(command, video.string());
+  const auto [probe, probe_code] = shell_output(command);
+  ASSERT_EQ(probe_code, 0) << probe;
+  std::map<std::string, std::string> stream;
+  std::istringstream lines(probe);
+  for (std::string line; std::getline(lines, line);)
+    if (const std::size_t eq = line.find('='); eq != std::string::npos)
+      stream[line.substr(0, eq)] = line.substr(eq + 1);
+  EXPECT_EQ(stream["width"], "48") << probe;
+  EXPECT_EQ(stream["height"], "32") << probe;
+  EXPECT_EQ(stream["nb_read_frames"], "7") << probe;
+  EXPECT_EQ(stream["r_frame_rate"], "12/1") << probe;
+  // ffmpeg wrote to a temporary file renamed into place: nothing else is left beside it.
+  EXPECT_EQ(files_in(video.parent_path()), (std::vector<std::string>{"doll.mp4"}));
+}
+
 TEST(CliRender, AFrameThatCannotBeWrittenStopsWithAnErrorAndLeavesNoPartialFile) {
   const TempDir dir;
   const fs::path frames = dir.path() / "frames";
@@ -684,6 +729,9 @@ TEST(CliCommands, EveryCommandsHelpNamesItsOptions) {
       {"render",
        {"--strategy", "--size", "--time", "--frames", "--out", "--shadows", "--ao", "--eye",
         "--look-at", "--up", "--fov", "--video", "--fps", "--shutter", "--spp", "--threads"}},
+      {"view",
+       {"--strategy", "--size", "--window", "--time", "--speed", "--paused", "--shadows", "--ao",
+        "--frames", "--screenshot", "--hide-overlay", "xvfb-run"}},
   };
   for (const auto& [command, names] : options) {
     SCOPED_TRACE(command);
@@ -694,7 +742,7 @@ TEST(CliCommands, EveryCommandsHelpNamesItsOptions) {
       EXPECT_NE(run.out.find(name), std::string::npos) << name << " in\n" << run.out;
   }
   // Commands that trace name every strategy they accept.
-  for (const std::string command : {"stats", "trace", "render"}) {
+  for (const std::string command : {"stats", "trace", "render", "view"}) {
     const CliRun run = run_cli(dir, {command, "--help"});
     for (std::string_view name : strategy_names())
       EXPECT_NE(run.out.find(name), std::string::npos) << command << ": " << name;
@@ -705,7 +753,7 @@ TEST(CliCommands, TopLevelHelpListsEveryCommand) {
   const TempDir dir;
   const CliRun run = run_cli(dir, {"--help"});
   EXPECT_EQ(run.exit_code, 0) << run.err;
-  for (const char* command : {"info", "export", "stats", "trace", "render"})
+  for (const char* command : {"info", "export", "stats", "trace", "render", "bench", "view"})
     EXPECT_NE(run.out.find(command), std::string::npos) << command << " in\n" << run.out;
 }
 
