@@ -104,8 +104,8 @@ Renderer::Renderer(const Animation& animation, const PinholeCamera& camera,
       std::size_t(options.tile_width) * std::size_t(options.tile_height);
   slots_.resize(scheduler_->slot_count());
   for (Slot& slot : slots_) {
-    slot.rays.resize(tile_pixels);
-    slot.occluded.resize(tile_pixels);
+    slot.rays.resize(tile_pixels * std::size_t(kOcclusionBatchSamples));
+    slot.occluded.resize(tile_pixels * std::size_t(kOcclusionBatchSamples));
     slot.owner.resize(tile_pixels);
     slot.surfaces.resize(tile_pixels);
   }
@@ -321,29 +321,36 @@ void Renderer::trace_occlusion_rays(const Strategy& strategy, Slot& slot, std::s
   const int width = image_.width();
   std::vector<SurfacePoint>& surfaces = slot.surfaces;
   for (std::size_t s = 0; s < count; ++s) surfaces[s].terms.ambient_occlusion = 0.0f;
-  // One batch per sample keeps the scratch at one ray per pixel whatever the sample count.
-  for (int sample = 0; sample < options_.ao_samples; ++sample) {
+  // Up to kOcclusionBatchSamples samples per batch, a pixel's samples side by side: sorted by
+  // octant, a packet's rays then start from a few neighbouring pixels rather than from all
+  // over the tile. The scratch stays at that many rays per pixel whatever the sample count.
+  const int samples = options_.ao_samples;
+  for (int first = 0; first < samples; first += kOcclusionBatchSamples) {
+    const int batch = std::min(kOcclusionBatchSamples, samples - first);
+    std::size_t rays = 0;
     for (std::size_t s = 0; s < count; ++s) {
       const SurfacePoint& surface = surfaces[s];
       const auto pixel = static_cast<std::uint32_t>(surface.y * width + surface.x);
-      // Each motion-blur sample draws directions of its own.
-      const auto index = static_cast<std::uint32_t>(sample_ * options_.ao_samples + sample);
-      Vec3 direction = cosine_hemisphere(surface.normal, hash_to_unit(pixel, index, 0),
-                                         hash_to_unit(pixel, index, 1));
-      // Around the smooth normal, part of the hemisphere lies below the triangle itself:
-      // mirror such directions back above it rather than count the triangle as an occluder.
-      const float below = dot(direction, surface.geometric);
-      if (below < 0.0f) direction -= (2.0f * below) * surface.geometric;
-      slot.rays[s] = Ray{surface.origin, direction, 0.0f, occlusion_distance_, surface.time};
+      for (int sample = first; sample < first + batch; ++sample) {
+        // Each motion-blur sample draws directions of its own.
+        const auto index = static_cast<std::uint32_t>(sample_ * samples + sample);
+        Vec3 direction = cosine_hemisphere(surface.normal, hash_to_unit(pixel, index, 0),
+                                           hash_to_unit(pixel, index, 1));
+        // Around the smooth normal, part of the hemisphere lies below the triangle itself:
+        // mirror such directions back above it rather than count the triangle as an occluder.
+        const float below = dot(direction, surface.geometric);
+        if (below < 0.0f) direction -= (2.0f * below) * surface.geometric;
+        slot.rays[rays++] = Ray{surface.origin, direction, 0.0f, occlusion_distance_, surface.time};
+      }
     }
-    strategy.occluded_batch(std::span<const Ray>(slot.rays.data(), count),
-                            std::span<std::uint8_t>(slot.occluded.data(), count));
-    for (std::size_t s = 0; s < count; ++s)
-      if (!slot.occluded[s]) surfaces[s].terms.ambient_occlusion += 1.0f;
+    strategy.occluded_batch(std::span<const Ray>(slot.rays.data(), rays),
+                            std::span<std::uint8_t>(slot.occluded.data(), rays));
+    for (std::size_t r = 0; r < rays; ++r)
+      if (!slot.occluded[r]) surfaces[r / std::size_t(batch)].terms.ambient_occlusion += 1.0f;
   }
-  const float scale = 1.0f / static_cast<float>(options_.ao_samples);
+  const float scale = 1.0f / static_cast<float>(samples);
   for (std::size_t s = 0; s < count; ++s) surfaces[s].terms.ambient_occlusion *= scale;
-  tally.secondary_rays += count * std::size_t(options_.ao_samples);
+  tally.secondary_rays += count * std::size_t(samples);
 }
 
 }  // namespace bihrt

@@ -131,6 +131,8 @@ class Renderer {
     ShadingTerms terms;
   };
   // Scratch of one worker slot, sized for one tile.
+  // Ambient occlusion samples of a pixel traced in one batch (trace_occlusion_rays()).
+  static constexpr int kOcclusionBatchSamples = 4;
   struct Slot {
     std::vector<Ray> rays;
     std::vector<std::uint8_t> occluded;
