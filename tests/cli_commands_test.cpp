@@ -484,6 +484,25 @@ TEST(CliStats, AStrategyWithoutABihIsAnError) {
                     "brute-force");
   expect_user_error(run_cli(dir, {"stats", "builtin:doll", "--time", "-1"}), "time");
   expect_user_error(run_cli(dir, {"stats", "builtin:doll", "--time", "nan"}), "time");
+  expect_user_error(run_cli(dir, {"stats", "builtin:doll", "--still-parts", "apart"}),
+                    "--still-parts apart");
+}
+
+TEST(CliStats, AMostlyStillMeshIsDescribedAsOneTree) {
+  // Two keyframes of three triangles, two of which never move: by default bench and render set
+  // them apart, and stats still describes the one tree over all three.
+  const TempDir dir;
+  const std::string still = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 0 0\nv 3 0 0\nv 2 1 0\n";
+  dir.write("frame_0.obj", still + "v 0 0 1\nv 1 0 1\nv 0 1 1\nf 1 2 3\nf 4 5 6\nf 7 8 9\n");
+  dir.write("frame_1.obj", still + "v 0 0 2\nv 1 0 2\nv 0 1 2\nf 1 2 3\nf 4 5 6\nf 7 8 9\n");
+  const auto run = run_cli(dir, {"stats", dir.path().string(), "--json"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json stats = nlohmann::json::parse(run.out);
+  EXPECT_EQ(stats.at("triangles").get<std::size_t>(), 3u) << run.out;
+  // The tree's leaves hold all three, the still ones too.
+  EXPECT_NEAR(stats.at("leaves").get<double>() * stats.at("mean_leaf_size").get<double>(), 3.0,
+              1e-9)
+      << run.out;
 }
 
 // ---- render ------------------------------------------------------------------------------

@@ -49,7 +49,14 @@ void run_stats(const StatsOptions& options) {
   const LoadedAnimation loaded = take(load_animation(options.animation, options.load));
   const Animation& animation = loaded.animation;
   check_time_in_animation(options.time, animation);
-  auto strategy = make_any_strategy(options.strategy.strategy, animation, options.strategy.bih);
+  // Stats describe one tree over the whole mesh: a still part set apart would make two.
+  BihConfig config = options.strategy.bih;
+  if (config.still_parts == StillParts::kApart)
+    throw UserError(
+        "stats describes one tree over the whole mesh; --still-parts apart makes two "
+        "(drop it, or give --still-parts together)");
+  config.still_parts = StillParts::kTogether;
+  auto strategy = make_any_strategy(options.strategy.strategy, animation, config);
   const double prepare_ms = median_prepare_ms(*strategy, options.time, options.repeats);
   const auto expand_start = std::chrono::steady_clock::now();
   // For auto: the tree of whichever strategy served the last of those frames.
