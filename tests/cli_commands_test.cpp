@@ -35,6 +35,7 @@ namespace {
 namespace fs = std::filesystem;
 using test::CliRun;
 using test::expect_user_error;
+using test::files_in;
 using test::run_cli;
 using test::TempDir;
 
@@ -45,14 +46,6 @@ const Animation& doll() {
     return std::move(made).value();
   }();
   return animation;
-}
-
-std::vector<std::string> files_in(const fs::path& dir) {
-  std::vector<std::string> names;
-  for (const auto& entry : fs::directory_iterator(dir))
-    names.push_back(entry.path().filename().string());
-  std::sort(names.begin(), names.end());
-  return names;
 }
 
 void write_bytes(const fs::path& path, const std::vector<char>& bytes) {

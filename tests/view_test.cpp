@@ -27,16 +27,9 @@ namespace {
 namespace fs = std::filesystem;
 using test::CliRun;
 using test::expect_user_error;
+using test::files_in;
 using test::run_cli;
 using test::TempDir;
-
-std::vector<std::string> files_in(const fs::path& dir) {
-  std::vector<std::string> names;
-  for (const auto& entry : fs::directory_iterator(dir))
-    names.push_back(entry.path().filename().string());
-  std::sort(names.begin(), names.end());
-  return names;
-}
 
 TEST(View, BadSettingsAreOneErrorLineAndWriteNothing) {
   const TempDir dir;
