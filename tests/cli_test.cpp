@@ -74,6 +74,28 @@ TEST(Cli, HelpExplainsHowToNameAnAnimation) {
   }
 }
 
+TEST(Cli, EveryHelpIsPrintableText) {
+  // A choice option's help once listed its enum values as raw bytes (control characters).
+  const test::TempDir dir;
+  for (const char* command : {"info", "export", "stats", "trace", "render", "bench", "view"}) {
+    const CliRun run = run_cli(dir, {command, "--help"});
+    EXPECT_EQ(run.exit_code, 0) << command;
+    const auto control = std::find_if(run.out.begin(), run.out.end(), [](char c) {
+      return static_cast<unsigned char>(c) < 0x20 && c != '\n';
+    });
+    EXPECT_EQ(control, run.out.end()) << command << ": a control character in\n" << run.out;
+  }
+}
+
+TEST(Cli, AChoiceIsNamedInAnyCaseAndABadOneListsTheChoices) {
+  const test::TempDir dir;
+  expect_user_error(run_cli(dir, {"bench", "--still-parts", "bogus"}),
+                    "bogus not in {auto,together,apart}");
+  // stats refuses apart by name: so the upper-case spelling was read as apart.
+  expect_user_error(run_cli(dir, {"stats", "builtin:doll", "--still-parts", "APART"}),
+                    "--still-parts apart");
+}
+
 TEST(Cli, ABadFileIsOneErrorLineWithFileAndLine) {
   const test::TempDir dir;
   const fs::path bad = dir.write("bad.obj", "v 0 0 0\nv 1 0 0\nv 0 1 oops\nf 1 2 3\n");

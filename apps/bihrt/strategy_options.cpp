@@ -63,16 +63,22 @@ void add_strategy_options(CLI::App& command, StrategyOptions& options, bool with
                   "Only nodes of at least this many triangles get empty-space cuts")
       ->check(CLI::Range(1u, 1u << 20))
       ->capture_default_str();
-  const std::map<std::string, StillParts> still_parts = {{"auto", StillParts::kAuto},
-                                                         {"together", StillParts::kTogether},
-                                                         {"apart", StillParts::kApart}};
+  // A string option checked against the names rather than CLI11's enum mapping, which would
+  // describe the choices (in --help and in its error) by the enum's values, small integers
+  // printed as control characters.
   command
-      .add_option("--still-parts", options.bih.still_parts,
-                  "Triangles that do not move in any keyframe: apart (in one tree built once, "
-                  "the strategy following only the moving ones), together (the strategy "
-                  "follows the whole mesh), or auto (apart when at least half are still). "
-                  "Embree's strategies always take the whole mesh")
-      ->transform(CLI::CheckedTransformer(still_parts, CLI::ignore_case))
+      .add_option_function<std::string>(
+          "--still-parts",
+          [&options](const std::string& name) {
+            options.bih.still_parts = name == "apart"      ? StillParts::kApart
+                                      : name == "together" ? StillParts::kTogether
+                                                           : StillParts::kAuto;
+          },
+          "Triangles that do not move in any keyframe: apart (in one tree built once, "
+          "the strategy following only the moving ones), together (the strategy "
+          "follows the whole mesh), or auto (apart when at least half are still). "
+          "Embree's strategies always take the whole mesh")
+      ->transform(CLI::IsMember({"auto", "together", "apart"}, CLI::ignore_case))
       ->default_str("auto");
 }
 
