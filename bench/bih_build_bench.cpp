@@ -62,8 +62,8 @@ void report_triangles(benchmark::State& state, std::size_t triangles) {
 /// it does; otherwise what differs. bihrt's trees run the reference's own triangle test, so
 /// they must agree to the bit; Embree rounds otherwise, so its t may differ in the last digits
 /// and, as `bihrt bench` allows, two rays that graze an edge may name the neighbour.
-std::string check_hits(const Animation& anim, float time, const Strategy& strategy) {
-  const bool exact = !strategy.name().starts_with("embree-");
+template <class Intersect>
+std::string check_hits(const Animation& anim, float time, bool exact, Intersect&& intersect) {
   std::vector<Vec3> positions(anim.vertex_count());
   const BBox box = anim.blend_positions(time, positions);
   const Vec3 eye = box.center() + Vec3{0.0f, 0.0f, 2.0f * box.diagonal()};
@@ -76,7 +76,7 @@ std::string check_hits(const Animation& anim, float time, const Strategy& strate
           box.min + box.extent() * Vec3{(float(x) + 0.5f) / kSide, (float(y) + 0.5f) / kSide, 0.5f};
       const Ray ray{eye, target - eye};
       const Hit want = intersect_brute_force(anim.faces(), positions, ray);
-      const Hit got = strategy.intersect(ray);
+      const Hit got = intersect(ray);
       hits += want.found();
       const bool same =
           got.prim == want.prim &&
@@ -91,6 +91,11 @@ std::string check_hits(const Animation& anim, float time, const Strategy& strate
     }
   if (hits == 0) return "no ray hits the mesh: the check checks nothing";
   return differing > (exact ? 0u : 2u) ? std::to_string(differing) + " rays differ; " + first : "";
+}
+
+std::string check_hits(const Animation& anim, float time, const Strategy& strategy) {
+  return check_hits(anim, time, !strategy.name().starts_with("embree-"),
+                    [&](const Ray& ray) { return strategy.intersect(ray); });
 }
 
 /// A strategy's prepare(T) over the animation played as `bihrt bench` plays it, four frames
@@ -178,6 +183,36 @@ void precomputed_setup(benchmark::State& state, const std::string& name, SplitHe
   report_triangles(state, anim.triangle_count() * anim.pair_count());
 }
 
+/// A precomputed-sah pair tree blended to a frame's time (pair_tree_snapshot.hpp), at the
+/// frame times `bihrt bench` plays: what a frame that traces many rays pays before the first.
+void snapshot(benchmark::State& state, const std::string& name) {
+  constexpr float kFrameStep = 0.25f;
+  const Animation& anim = animation(name);
+  BihConfig config;
+  config.heuristic = SplitHeuristic::kSah;
+  const PrecomputedStrategy precomputed(anim, config);
+  PairTreeSnapshot frozen;
+  float time = 0.0f, taken = 0.0f;
+  KeyframeTime at;
+  const auto triangles_at = [&](const KeyframeTime& when) {
+    return BlendedTriangles{precomputed.tree(when.pair).prim_ids, anim.faces(),
+                            anim.pair_start(when.pair), anim.pair_end(when.pair), when.t};
+  };
+  for (auto _ : state) {
+    at = anim.locate(time);
+    frozen.take(precomputed.nodes_at(at), triangles_at(at), at);
+    benchmark::ClobberMemory();
+    taken = time;
+    time = time + kFrameStep > anim.duration() ? 0.0f : time + kFrameStep;
+  }
+  const std::string wrong = check_hits(anim, taken, true, [&](const Ray& ray) {
+    return intersect_triangles(frozen.nodes(), precomputed.tree(at.pair).bounds,
+                               frozen.triangles(precomputed.tree(at.pair).prim_ids), ray);
+  });
+  if (!wrong.empty()) return bench::fail_check(state, wrong);
+  report_triangles(state, anim.triangle_count());
+}
+
 void register_all() {
   std::vector<std::string> names;
   if (smoke()) {
@@ -203,6 +238,9 @@ void register_all() {
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
     benchmark::RegisterBenchmark(("tree_only/" + name).c_str(), tree_only, name)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    benchmark::RegisterBenchmark(("snapshot/" + name).c_str(), snapshot, name)
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
     benchmark::RegisterBenchmark(("precomputed_setup_global/" + name).c_str(), precomputed_setup,

@@ -190,8 +190,12 @@ void trace(benchmark::State& state, Query query, const std::string& name,
   const Scene& s = scene(name);
   auto strategy = make_any_strategy(strategy_name, s.animation);
   if (!strategy) return bench::fail_check(state, strategy.error().message);
-  (*strategy)->prepare(kTime);
   const auto work = make_workload(query, s);
+  // One frame's rays, then prepared again as a playback's second frame is: a precomputed tree
+  // then blends itself to the frame's time (pair_tree_snapshot.hpp), as in every frame after.
+  (*strategy)->prepare(kTime);
+  work->run(**strategy);
+  (*strategy)->prepare(kTime);
   // The reference is bihrt's scalar path through the same strategy (whose first run also
   // builds the lazy tree, outside the timing); Embree is held to eager's.
   std::unique_ptr<Strategy> eager;

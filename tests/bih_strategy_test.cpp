@@ -8,6 +8,7 @@
 #include <random>
 
 #include "bihrt/bih/bih_strategies.hpp"
+#include "bihrt/brute_force.hpp"
 #include "bihrt/strategies.hpp"
 #include "strategy_checks.hpp"
 #include "test_scenes.hpp"
@@ -316,6 +317,43 @@ TEST(BihStrategies, HeavilyCutTreesMatchBruteForce) {
   expect_all_strategies_match(soup, {0.0f, 0.7f, 2.0f}, 2000, config);
   const Animation sphere = test::make_sphere(24, 32, 1.0f, 3);
   expect_all_strategies_match(sphere, {0.0f, 1.5f}, 2000, config);
+}
+
+TEST(BihStrategies, PrecomputedTreesTraceASnapshotAfterABusyFrameWithTheSameHits) {
+  const Animation soup = test::make_triangle_soup(150, 3, 0.3f, 7);
+  for (std::string_view name : {"precomputed", "precomputed-sah"}) {
+    auto made = make_strategy(name, soup, BihConfig{.still_parts = StillParts::kTogether});
+    ASSERT_TRUE(made) << made.error().message;
+    auto* precomputed = dynamic_cast<PrecomputedStrategy*>(made->get());
+    ASSERT_NE(precomputed, nullptr) << name;
+    for (const float time : {0.0f, 0.6f, 1.25f, 2.0f}) {
+      BruteForceStrategy reference(soup);
+      reference.prepare(time);
+      // Enough rays for a snapshot to pay, as a frame of a large image has (a third or more of
+      // the test rays hit).
+      const auto rays = test::make_test_rays(
+          soup, time, 3 * PrecomputedStrategy::kSnapshotHitsPerTriangle * soup.triangle_count(), 3);
+      const test::Answers want = test::answers_of(reference, rays);
+      std::string first;
+      // The first frame at this time: blending as it goes, or (after a busy frame at another
+      // time) through a snapshot already.
+      precomputed->prepare(time);
+      EXPECT_EQ(precomputed->traces_snapshot(), time != 0.0f) << name << " at T=" << time;
+      EXPECT_EQ(test::count_differences_from(*precomputed, want, rays, first), 0u)
+          << name << " at T=" << time << ": " << first;
+      precomputed->prepare(time);  // the next frame, after one that traced them all
+      EXPECT_TRUE(precomputed->traces_snapshot()) << name << " at T=" << time;
+      EXPECT_EQ(test::count_differences_from(*precomputed, want, rays, first), 0u)
+          << name << " at T=" << time << ", through the snapshot: " << first;
+    }
+    // A frame of few rays does not pay for the next frame's snapshot.
+    const auto few = test::make_test_rays(soup, 1.0f, 16, 5);
+    std::vector<Hit> hits(few.size());
+    precomputed->prepare(1.0f);
+    precomputed->intersect_batch(few, hits);
+    precomputed->prepare(1.0f);
+    EXPECT_FALSE(precomputed->traces_snapshot()) << name;
+  }
 }
 
 TEST(BihStrategies, PrecomputedAtLocalTimeEqualsEagerOnTheBlendedMesh) {

@@ -1,8 +1,11 @@
 #include "bihrt/bih/bih_strategies.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <cassert>
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 
 #include "bihrt/bih/batch_trace.hpp"
 #include "bihrt/bih/traversal_counts.hpp"
@@ -165,6 +168,18 @@ PrecomputedStrategy::PrecomputedStrategy(const Animation& animation, const BihCo
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
+void PrecomputedStrategy::prepare(float time) {
+  prepared_ = animation_.locate(time);
+  // A playback's frames hit the mesh about as often as the last one did: take its hits as this
+  // frame's. Hits rather than rays, since a ray that misses the mesh (or, with the still parts
+  // apart, stops at a still triangle first) visits few of the tree's nodes.
+  const std::size_t hits = hits_at_prepared_time_.exchange(0, std::memory_order_relaxed);
+  const BihTree& tree = trees_[prepared_.pair];
+  if (hits < kSnapshotHitsPerTriangle * tree.prim_ids.size()) return snapshot_.clear();
+  if (snapshot_.holds(prepared_)) return;
+  snapshot_.take(nodes_at(prepared_), triangles_at(prepared_), prepared_);
+}
+
 BlendedTriangles PrecomputedStrategy::triangles_at(const KeyframeTime& at) const {
   return {trees_[at.pair].prim_ids, animation_.faces(), animation_.pair_start(at.pair),
           animation_.pair_end(at.pair), at.t};
@@ -200,19 +215,43 @@ void PrecomputedStrategy::for_each_time_run(std::span<const Ray> rays, TraceRun&
   }
 }
 
-void PrecomputedStrategy::intersect_batch(std::span<const Ray> rays, std::span<Hit> hits) const {
+template <class Answer, class TraceRun, class IsHit>
+void PrecomputedStrategy::trace_batch(std::span<const Ray> rays, std::span<Answer> answers,
+                                      TraceRun&& trace, IsHit&& is_hit) const {
   for_each_time_run(rays, [&](std::size_t first, std::size_t count, const KeyframeTime& at) {
-    intersect_triangles_batch(nodes_at(at), trees_[at.pair].bounds, triangles_at(at),
-                              rays.subspan(first, count), hits.subspan(first, count));
+    const BihTree& tree = trees_[at.pair];
+    const auto run = rays.subspan(first, count);
+    const auto out = answers.subspan(first, count);
+    if (snapshot_.holds(at))
+      trace(snapshot_.nodes(), tree.bounds, snapshot_.triangles(tree.prim_ids), run, out);
+    else
+      trace(nodes_at(at), tree.bounds, triangles_at(at), run, out);
+    // Only rays at the prepared time could use a snapshot (not those of an open shutter).
+    if (at.pair != prepared_.pair ||
+        std::bit_cast<std::uint32_t>(at.t) != std::bit_cast<std::uint32_t>(prepared_.t))
+      return;
+    const auto hits = static_cast<std::size_t>(std::count_if(out.begin(), out.end(), is_hit));
+    hits_at_prepared_time_.fetch_add(hits, std::memory_order_relaxed);
   });
+}
+
+void PrecomputedStrategy::intersect_batch(std::span<const Ray> rays, std::span<Hit> hits) const {
+  trace_batch(
+      rays, hits,
+      [](const auto& nodes, const BBox& bounds, const auto& triangles, auto run, auto out) {
+        intersect_triangles_batch(nodes, bounds, triangles, run, out);
+      },
+      [](const Hit& hit) { return hit.found(); });
 }
 
 void PrecomputedStrategy::occluded_batch(std::span<const Ray> rays,
                                          std::span<std::uint8_t> occluded) const {
-  for_each_time_run(rays, [&](std::size_t first, std::size_t count, const KeyframeTime& at) {
-    occluded_triangles_batch(nodes_at(at), trees_[at.pair].bounds, triangles_at(at),
-                             rays.subspan(first, count), occluded.subspan(first, count));
-  });
+  trace_batch(
+      rays, occluded,
+      [](const auto& nodes, const BBox& bounds, const auto& triangles, auto run, auto out) {
+        occluded_triangles_batch(nodes, bounds, triangles, run, out);
+      },
+      [](std::uint8_t blocked) { return blocked != 0; });
 }
 
 TraversalCounts PrecomputedStrategy::count_traversal(std::span<const Ray> rays) const {
@@ -232,7 +271,7 @@ std::size_t PrecomputedStrategy::memory_bytes() const {
   std::size_t bytes = 0;
   for (const BihTree& tree : trees_) bytes += tree.memory_bytes();
   for (const auto& planes : second_planes_) bytes += planes.size() * sizeof(SecondKeyframePlanes);
-  return bytes;
+  return bytes + snapshot_.memory_bytes();
 }
 
 // ---- statistics --------------------------------------------------------------------------

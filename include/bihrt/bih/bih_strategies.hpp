@@ -12,6 +12,8 @@
 // every build or refit; the lazy tree, built node by node as rays arrive, has none.
 #pragma once
 
+#include <atomic>
+#include <cstddef>
 #include <optional>
 #include <string_view>
 #include <vector>
@@ -23,6 +25,7 @@
 #include "bihrt/bih/frame_build.hpp"
 #include "bihrt/bih/keyframe_planes.hpp"
 #include "bihrt/bih/lazy_bih.hpp"
+#include "bihrt/bih/pair_tree_snapshot.hpp"
 #include "bihrt/bih/prim_ref.hpp"
 #include "bihrt/bih/tree_stats.hpp"
 #include "bihrt/bih/triangle_leaf.hpp"
@@ -130,8 +133,10 @@ class PrecomputedStrategy final : public Strategy {
   std::string_view name() const override {
     return config_.heuristic == SplitHeuristic::kSah ? "precomputed-sah" : "precomputed";
   }
-  /// O(1): only remembers which pair and local time rays without their own time use.
-  void prepare(float time) override { prepared_ = animation_.locate(time); }
+  /// Remembers which pair and local time rays without their own time use, and blends that
+  /// pair's tree to the time (a PairTreeSnapshot) when the last frame traced enough rays to
+  /// pay for it; otherwise O(1).
+  void prepare(float time) override;
   bool traces_own_time() const override { return true; }
   Hit intersect(const Ray& ray) const override;
   bool occluded(const Ray& ray) const override;
@@ -143,6 +148,13 @@ class PrecomputedStrategy final : public Strategy {
   std::size_t memory_bytes() const override;
 
   const BihTree& tree(std::uint32_t pair) const { return trees_[pair]; }
+  /// Whether this frame's rays at the prepared time trace the pair tree's snapshot.
+  bool traces_snapshot() const { return snapshot_.holds(prepared_); }
+  /// Hits per triangle of the pair tree that a frame's batches must find for the next frame to
+  /// take a snapshot. A snapshot blends each node and triangle once; a ray that hits saves the
+  /// blends of the nodes and triangles it visits, but costs less than a triangle's blend
+  /// (measured on the built-ins, in `bihrt bench` at 200x200 and 800x800).
+  static constexpr std::size_t kSnapshotHitsPerTriangle = 4;
   KeyframeTime locate(float time) const { return animation_.locate(time); }
   /// The pair's tree as traversal sees it at local time at.t: planes blended to that time.
   BlendedPlaneNodes nodes_at(const KeyframeTime& at) const {
@@ -154,6 +166,11 @@ class PrecomputedStrategy final : public Strategy {
     return ray.has_own_time() ? animation_.locate(ray.time) : prepared_;
   }
   BlendedTriangles triangles_at(const KeyframeTime& at) const;
+  /// Traces a batch run by run of one time, each through the snapshot where it holds that
+  /// time, and counts the answers that are hits (is_hit) at the prepared time.
+  template <class Answer, class TraceRun, class IsHit>
+  void trace_batch(std::span<const Ray> rays, std::span<Answer> answers, TraceRun&& trace,
+                   IsHit&& is_hit) const;
   /// Calls trace(first, count, at) for each run of consecutive rays that see the same pair and
   /// local time: a packet needs one tree and one blend of each triangle.
   template <class TraceRun>
@@ -165,6 +182,10 @@ class PrecomputedStrategy final : public Strategy {
   std::vector<std::vector<SecondKeyframePlanes>> second_planes_;  // per pair, as its nodes
   KeyframeTime prepared_;
   double setup_ms_ = 0.0;
+  PairTreeSnapshot snapshot_;
+  // Hits at the prepared time found in batches since the last prepare(): what decides whether
+  // a snapshot pays.
+  mutable std::atomic<std::size_t> hits_at_prepared_time_{0};
 };
 
 /// The statistics of the tree a BIH strategy uses for global time T (after prepare(T)): the
