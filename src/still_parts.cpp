@@ -154,12 +154,23 @@ void StillPartsApartStrategy::intersect_batch(std::span<const Ray> rays,
 
 void StillPartsApartStrategy::occluded_batch(std::span<const Ray> rays,
                                              std::span<std::uint8_t> occluded) const {
-  thread_local std::vector<std::uint8_t> still;
-  still.resize(rays.size());
-  occluded_triangles_batch(still_tree_, still_tree_.bounds, still_triangles(), rays,
-                           std::span(still));
-  inner_->occluded_batch(rays, occluded);
-  for (std::size_t i = 0; i < rays.size(); ++i) occluded[i] = occluded[i] | still[i];
+  occluded_triangles_batch(still_tree_, still_tree_.bounds, still_triangles(), rays, occluded);
+  // Only the rays the still part leaves open go on to the moving part, packed together so
+  // that its packets are full (ambient occlusion rays near a still forest are mostly blocked).
+  thread_local BatchScratch scratch;
+  thread_local std::vector<std::uint32_t> open;
+  thread_local std::vector<std::uint8_t> moving;
+  scratch.rays.clear();
+  open.clear();
+  for (std::size_t i = 0; i < rays.size(); ++i)
+    if (!occluded[i]) {
+      open.push_back(static_cast<std::uint32_t>(i));
+      scratch.rays.push_back(rays[i]);
+    }
+  if (open.empty()) return;
+  moving.resize(open.size());
+  inner_->occluded_batch(scratch.rays, moving);
+  for (std::size_t k = 0; k < open.size(); ++k) occluded[open[k]] = moving[k];
 }
 
 TraversalCounts StillPartsApartStrategy::count_traversal(std::span<const Ray> rays) const {
