@@ -10,6 +10,7 @@
 #include "bihrt/bih/empty_space_cuts.hpp"
 #include "bihrt/bih/prim_ref.hpp"
 #include "bihrt/bih/traversal_counts.hpp"
+#include "bihrt/next_float.hpp"
 
 namespace bihrt {
 
@@ -145,8 +146,7 @@ void StillPartsApartStrategy::intersect_batch(std::span<const Ray> rays,
   // t, so that a tie there still goes to the lower index.
   scratch.rays.assign(rays.begin(), rays.end());
   for (std::size_t i = 0; i < rays.size(); ++i)
-    if (scratch.hits[i].found())
-      scratch.rays[i].tmax = std::nextafter(scratch.hits[i].t, kInfinity);
+    if (scratch.hits[i].found()) scratch.rays[i].tmax = next_float_up(scratch.hits[i].t);
   inner_->intersect_batch(scratch.rays, hits);
   for (std::size_t i = 0; i < rays.size(); ++i)
     hits[i] = nearer(scratch.hits[i], moving_hit(hits[i]));

@@ -321,8 +321,10 @@ TEST(BihStrategies, HeavilyCutTreesMatchBruteForce) {
 
 TEST(BihStrategies, PrecomputedTreesTraceASnapshotAfterABusyFrameWithTheSameHits) {
   const Animation soup = test::make_triangle_soup(150, 3, 0.3f, 7);
+  BihConfig together;
+  together.still_parts = StillParts::kTogether;
   for (std::string_view name : {"precomputed", "precomputed-sah"}) {
-    auto made = make_strategy(name, soup, BihConfig{.still_parts = StillParts::kTogether});
+    auto made = make_strategy(name, soup, together);
     ASSERT_TRUE(made) << made.error().message;
     auto* precomputed = dynamic_cast<PrecomputedStrategy*>(made->get());
     ASSERT_NE(precomputed, nullptr) << name;

@@ -13,6 +13,7 @@
 
 #include "bihrt/animation.hpp"
 #include "bihrt/bih/traversal.hpp"
+#include "bihrt/next_float.hpp"
 #include "bihrt/ray.hpp"
 #include "bihrt/watertight.hpp"
 
@@ -72,7 +73,7 @@ Hit intersect_triangles(const NodeSource& nodes, const BBox& bounds, const Trian
                  for (std::uint32_t i = first; i < first + count; ++i) {
                    const LeafTriangle tri = triangle(i);
                    // Once something is hit, test up to and including its t, to see ties.
-                   const float bound = hit.found() ? std::nextafter(nearest, kInfinity) : nearest;
+                   const float bound = hit.found() ? next_float_up(nearest) : nearest;
                    TriangleHit th;
                    if (intersect_triangle(w, tri.a, tri.b, tri.c, ray.tmin, bound, th) &&
                        (th.t < nearest || tri.prim < hit.prim)) {
