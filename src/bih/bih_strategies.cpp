@@ -172,7 +172,8 @@ void PrecomputedStrategy::prepare(float time) {
   prepared_ = animation_.locate(time);
   // A playback's frames hit the mesh about as often as the last one did: take its hits as this
   // frame's. Hits rather than rays, since a ray that misses the mesh (or, with the still parts
-  // apart, stops at a still triangle first) visits few of the tree's nodes.
+  // apart, stops at a still triangle first) visits few of the tree's nodes; occlusion rays all
+  // count, since they start on the surface.
   const std::size_t hits = hits_at_prepared_time_.exchange(0, std::memory_order_relaxed);
   const BihTree& tree = trees_[prepared_.pair];
   if (hits < kSnapshotHitsPerTriangle * tree.prim_ids.size()) return snapshot_.clear();
@@ -251,7 +252,9 @@ void PrecomputedStrategy::occluded_batch(std::span<const Ray> rays,
       [](const auto& nodes, const BBox& bounds, const auto& triangles, auto run, auto out) {
         occluded_triangles_batch(nodes, bounds, triangles, run, out);
       },
-      [](std::uint8_t blocked) { return blocked != 0; });
+      // Occlusion rays start on the surface (shadows, ambient occlusion): each does a hit's
+      // work in the tree whether it is blocked or not.
+      [](std::uint8_t) { return true; });
 }
 
 TraversalCounts PrecomputedStrategy::count_traversal(std::span<const Ray> rays) const {

@@ -150,10 +150,10 @@ class PrecomputedStrategy final : public Strategy {
   const BihTree& tree(std::uint32_t pair) const { return trees_[pair]; }
   /// Whether this frame's rays at the prepared time trace the pair tree's snapshot.
   bool traces_snapshot() const { return snapshot_.holds(prepared_); }
-  /// Hits per triangle of the pair tree that a frame's batches must find for the next frame to
-  /// take a snapshot. A snapshot blends each node and triangle once; a ray that hits saves the
-  /// blends of the nodes and triangles it visits, but costs less than a triangle's blend
-  /// (measured on the built-ins, in `bihrt bench` at 200x200 and 800x800).
+  /// Hits per triangle of the pair tree (occlusion rays all count) that a frame's batches must
+  /// find for the next frame to take a snapshot. On the hand, a snapshot costs about 20 ns of
+  /// CPU per triangle (`bih_build_bench --benchmark_filter=snapshot/`) and saves about 6 ns per
+  /// hitting ray (`trace_bench`, with and without): even from about 3.5 hits per triangle.
   static constexpr std::size_t kSnapshotHitsPerTriangle = 4;
   KeyframeTime locate(float time) const { return animation_.locate(time); }
   /// The pair's tree as traversal sees it at local time at.t: planes blended to that time.
@@ -167,7 +167,7 @@ class PrecomputedStrategy final : public Strategy {
   }
   BlendedTriangles triangles_at(const KeyframeTime& at) const;
   /// Traces a batch run by run of one time, each through the snapshot where it holds that
-  /// time, and counts the answers that are hits (is_hit) at the prepared time.
+  /// time, and counts the answers at the prepared time that did a hit's work (is_hit).
   template <class Answer, class TraceRun, class IsHit>
   void trace_batch(std::span<const Ray> rays, std::span<Answer> answers, TraceRun&& trace,
                    IsHit&& is_hit) const;
