@@ -183,6 +183,57 @@ TEST(Render, ChecksumAndImageDoNotDependOnThreadsSchedulerOrTiles) {
   EXPECT_EQ(a.render(brute, 0.7f).checksum, sa.checksum);
 }
 
+// What `bihrt render` under mpirun relies on: every process renders one part of the tiles and
+// the parts' images, OR'ed byte by byte, are the whole frame's.
+TEST(Render, TileSharesOrTogetherIntoTheWholeFrame) {
+  const Animation cube = test::make_cube(3, {0.5f, 0.0f, 0.0f});
+  const CameraSpec camera = frame_bounds(cube.union_bounds(), 1.5f);
+  const float time = 0.8f;
+  BruteForceStrategy brute(cube);
+  brute.prepare(time);
+  for (const float shutter : {0.0f, 0.6f}) {
+    // 4 x 3 tiles of 16x16, the last column and row cut short.
+    RenderOptions options = sized(60, 40);
+    options.shadows = true;
+    options.ao_samples = 2;
+    options.shutter = shutter;
+    options.samples = 3;
+    Renderer renderer = must_create(cube, camera, options);
+    const FrameStats whole = renderer.render(brute, time);
+    const Image whole_image = renderer.image();
+    const std::vector<std::uint32_t> whole_prims(renderer.prim_ids().begin(),
+                                                 renderer.prim_ids().end());
+    ASSERT_GT(whole.primary_hits, 0u);
+    // 13 parts of 12 tiles: the last part renders none.
+    for (const int count : {1, 2, 5, 13}) {
+      SCOPED_TRACE("shutter " + std::to_string(shutter) + ", " + std::to_string(count) + " parts");
+      std::vector<Rgb8> merged(whole_image.pixels().size());
+      std::vector<std::uint32_t> merged_prims(whole_prims.size(), kNoPrim);
+      FrameStats sum;
+      // One renderer for every part, after the whole frame: a part blanks what it does not draw.
+      for (int index = 0; index < count; ++index) {
+        const FrameStats part = renderer.render(brute, time, TileShare{index, count});
+        sum.rays += part.rays;
+        sum.primary_hits += part.primary_hits;
+        sum.checksum += part.checksum;
+        for (std::size_t i = 0; i < merged.size(); ++i) {
+          const Rgb8 pixel = renderer.image().pixels()[i];
+          merged[i] = {std::uint8_t(merged[i].r | pixel.r), std::uint8_t(merged[i].g | pixel.g),
+                       std::uint8_t(merged[i].b | pixel.b)};
+          if (renderer.prim_ids()[i] == kNoPrim) continue;
+          ASSERT_EQ(merged_prims[i], kNoPrim) << "pixel " << i << " is in two parts";
+          merged_prims[i] = renderer.prim_ids()[i];
+        }
+      }
+      EXPECT_TRUE(std::ranges::equal(merged, whole_image.pixels()));
+      EXPECT_EQ(merged_prims, whole_prims);
+      EXPECT_EQ(sum.rays, whole.rays);
+      EXPECT_EQ(sum.primary_hits, whole.primary_hits);
+      EXPECT_EQ(sum.checksum, whole.checksum);
+    }
+  }
+}
+
 TEST(Render, ChecksumChangesWhenAPixelsTriangleChanges) {
   std::vector<std::uint32_t> prims(100);
   for (std::size_t i = 0; i < prims.size(); ++i) prims[i] = std::uint32_t(i % 7);

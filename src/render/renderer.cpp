@@ -109,6 +109,7 @@ Renderer::Renderer(const Animation& animation, const PinholeCamera& camera,
     slot.owner.resize(tile_pixels);
     slot.surfaces.resize(tile_pixels);
   }
+  share_tiles_.reserve(tiles_.size());
   tallies_.resize(tiles_.size());
   hits_.resize(first);
   prim_ids_.resize(first, kNoPrim);
@@ -122,6 +123,11 @@ Renderer::Renderer(const Animation& animation, const PinholeCamera& camera,
 }
 
 FrameStats Renderer::render(const Strategy& strategy, float time) {
+  return render(strategy, time, TileShare{});
+}
+
+FrameStats Renderer::render(const Strategy& strategy, float time, TileShare share) {
+  select_tiles(share);
   time_ = time;
   keyframe_time_ = animation_->locate(time);
   sample_ = 0;
@@ -140,11 +146,30 @@ FrameStats Renderer::render(const Strategy& strategy, float time) {
   }
   const float scale = 1.0f / static_cast<float>(options_.samples);
   const int width = image_.width();
-  for (int y = 0; y < image_.height(); ++y)
-    for (int x = 0; x < width; ++x)
-      image_.at(x, y) =
-          to_rgb8(colour_sums_[std::size_t(y) * std::size_t(width) + std::size_t(x)] * scale);
+  for (const std::size_t index : share_tiles_) {
+    const Tile& tile = tiles_[index];
+    for (int y = tile.y0; y < tile.y0 + tile.height; ++y)
+      for (int x = tile.x0; x < tile.x0 + tile.width; ++x)
+        image_.at(x, y) =
+            to_rgb8(colour_sums_[std::size_t(y) * std::size_t(width) + std::size_t(x)] * scale);
+  }
   return stats;
+}
+
+void Renderer::select_tiles(TileShare share) {
+  assert(share.count >= 1 && share.index >= 0 && share.index < share.count);
+  // The whole frame overwrites every pixel; a part leaves the others' pixels as zero bytes.
+  if (share.count > 1) {
+    std::fill(image_.pixels().begin(), image_.pixels().end(), Rgb8{});
+    std::fill(prim_ids_.begin(), prim_ids_.end(), kNoPrim);
+  }
+  share_tiles_.clear();
+  share_pixels_ = 0;
+  for (auto index = std::size_t(share.index); index < tiles_.size();
+       index += std::size_t(share.count)) {
+    share_tiles_.push_back(index);
+    share_pixels_ += std::size_t(tiles_[index].width) * std::size_t(tiles_[index].height);
+  }
 }
 
 float Renderer::sample_time(int x, int y) const {
@@ -167,24 +192,25 @@ FrameStats Renderer::render_pass(const Strategy& strategy) {
   const auto start = Clock::now();
   auto trace = [&](std::size_t tile, std::size_t slot) {
     assert(slot < slots_.size());
-    trace_tile(strategy, tile, slots_[slot]);
+    trace_tile(strategy, share_tiles_[tile], slots_[slot]);
   };
-  scheduler_->for_each_tile(tiles_.size(), trace);
+  scheduler_->for_each_tile(share_tiles_.size(), trace);
   const auto traced = Clock::now();
 
   // Under motion blur each hit blends its own normals (surface_point).
   if (!motion_blurred()) animation_->blend_normals(time_, normals_);
   auto shade = [&](std::size_t tile, std::size_t slot) {
     assert(slot < slots_.size());
-    shade_tile(strategy, tile, slots_[slot]);
+    shade_tile(strategy, share_tiles_[tile], slots_[slot]);
   };
-  scheduler_->for_each_tile(tiles_.size(), shade);
+  scheduler_->for_each_tile(share_tiles_.size(), shade);
   const auto shaded = Clock::now();
 
   stats.trace_ms = milliseconds(start, traced);
   stats.shade_ms = milliseconds(traced, shaded);
-  stats.rays = hits_.size();
-  for (const TileTally& tally : tallies_) {
+  stats.rays = share_pixels_;
+  for (const std::size_t index : share_tiles_) {
+    const TileTally& tally = tallies_[index];
     stats.rays += tally.secondary_rays;
     stats.primary_hits += tally.hits;
     stats.checksum += tally.checksum;

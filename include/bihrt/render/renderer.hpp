@@ -65,6 +65,15 @@ struct FrameStats {
   std::uint64_t checksum = 0;
 };
 
+/// Part `index` of `count` of a frame's tiles, for sharing one frame among processes (`bihrt
+/// render` under mpirun): the tiles whose row-major index is `index` modulo `count`. Dealt out
+/// like cards rather than cut into bands, so that every part gets its share of the tiles in the
+/// middle of the image, where the mesh usually is and the rays cost most.
+struct TileShare {
+  int index = 0;
+  int count = 1;
+};
+
 /// One pixel's share of the checksum: a 64-bit mix of its index and its triangle (kNoPrim for
 /// a miss, so that a hit turning into a miss changes the sum too).
 std::uint64_t pixel_checksum(std::uint32_t pixel, std::uint32_t prim);
@@ -83,6 +92,11 @@ class Renderer {
   /// (so that building is timed apart from tracing). Every ray carries its time: T, or under
   /// an open shutter its sample's time, and then `strategy` must traces_own_time().
   FrameStats render(const Strategy& strategy, float time);
+  /// render() of the tiles of `share` alone. The pixels of the other tiles are zero bytes and
+  /// their prim_ids() kNoPrim, so that the images of parts 0 .. count-1, OR'ed byte by byte,
+  /// are render()'s image exactly; the stats count the part's pixels alone, and the parts'
+  /// rays, primary_hits and checksums add up to the whole frame's.
+  FrameStats render(const Strategy& strategy, float time, TileShare share);
 
   /// Whether the shutter is open (RenderOptions::shutter > 0).
   bool motion_blurred() const { return options_.shutter > 0.0f; }
@@ -151,7 +165,10 @@ class Renderer {
   // The time pixel (x, y)'s primary ray of sample `sample_` sees the mesh at: the frame's time
   // without motion blur.
   float sample_time(int x, int y) const;
-  // One pass over the image: the primary rays of sample `sample_` and their shading.
+  // Makes share_tiles_ the tiles of `share`, and blanks the pixels of the others.
+  void select_tiles(TileShare share);
+  // One pass over the tiles of share_tiles_: the primary rays of sample `sample_` and their
+  // shading.
   FrameStats render_pass(const Strategy& strategy);
   void trace_tile(const Strategy& strategy, std::size_t tile, Slot& slot);
   void shade_tile(const Strategy& strategy, std::size_t tile, Slot& slot);
@@ -176,6 +193,8 @@ class Renderer {
   Vec3 key_light_;
 
   std::vector<Tile> tiles_;
+  std::vector<std::size_t> share_tiles_;  // indices into tiles_ of the tiles being rendered
+  std::size_t share_pixels_ = 0;          // in share_tiles_
   std::vector<Slot> slots_;
   std::vector<TileTally> tallies_;
   std::vector<Hit> hits_;  // tile by tile, see Tile::first
