@@ -55,6 +55,13 @@ else()
 endif()
 option(BIHRT_WITH_VIEWER "Build the window of `bihrt view` (SDL2 and Dear ImGui)"
        ${bihrt_viewer_default})
+# `bihrt render` started by mpirun shares its frames, or one frame's tiles, among the ranks
+# (apps/bihrt/mpi/); the library never sees MPI. Only MPI's C interface is used, hence no C++
+# bindings.
+set(MPI_CXX_SKIP_MPICXX ON)
+find_package(MPI QUIET COMPONENTS CXX)
+option(BIHRT_WITH_MPI "Share `bihrt render` among the ranks of mpirun (OpenMPI, MPICH)"
+       ${MPI_CXX_FOUND})
 
 # Warnings and machine flags are interface targets so that every target opts in the same way.
 add_library(bihrt_warnings INTERFACE)

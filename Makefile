@@ -41,10 +41,13 @@ tsan: setup
 # viewer's window: at exit LeakSanitizer reports what libdbus and the X libraries SDL loads
 # keep (1 KB in 3 blocks), and once SDL_Quit has unloaded those libraries no suppression can
 # name them; the view tests then check the command's no-viewer error instead.
+# Without MPI too: its libraries are not instrumented, so the sanitizers would see only our
+# half of each exchange; the MPI tests then check that a build without MPI refuses to run as
+# one of several ranks.
 asan: setup
 	@cmake -S . -B $(ASAN_BUILD) -DCMAKE_CXX_COMPILER=$(CLANG_CXX) -DCMAKE_BUILD_TYPE=Release \
 	  -DBIHRT_SANITIZE=address,undefined -DBIHRT_BUILD_BENCH=OFF -DBIHRT_WITH_EMBREE=OFF \
-	  -DBIHRT_WITH_VIEWER=OFF > /dev/null
+	  -DBIHRT_WITH_VIEWER=OFF -DBIHRT_WITH_MPI=OFF > /dev/null
 	@cmake --build $(ASAN_BUILD) -j $(JOBS)
 	ASAN_OPTIONS="halt_on_error=1 detect_stack_use_after_return=1" \
 	  UBSAN_OPTIONS="halt_on_error=1 print_stacktrace=1" \

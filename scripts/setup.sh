@@ -12,6 +12,7 @@ packages=(
   assimp-testmodels
   clang-14 libclang-rt-14-dev
   libsdl2-dev libimgui-dev
+  openmpi-bin libopenmpi-dev
   xvfb xauth ffmpeg
 )
 

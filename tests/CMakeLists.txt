@@ -27,6 +27,12 @@ foreach(source IN LISTS bihrt_test_sources)
     # view_test runs the window where the build has one, and the error where it has none.
     target_compile_definitions(${name} PRIVATE BIHRT_WITH_VIEWER=1)
   endif()
+  if(name STREQUAL "mpi_render_test" AND BIHRT_WITH_MPI)
+    # It runs the tool under the mpirun that CMake found (MPIEXEC_EXECUTABLE-NOTFOUND if none:
+    # the test then fails under CI and is skipped elsewhere).
+    target_compile_definitions(${name} PRIVATE BIHRT_WITH_MPI=1
+                                               BIHRT_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  endif()
   set(bihrt_test_timeout 300)
   if(name STREQUAL "builtin_strategy_test")
     # Every strategy against brute force on 50,000 rays of each built-in: the fairy alone takes

@@ -42,10 +42,16 @@ inline void append_quoted(std::string& command, const std::string& arg) {
   command.push_back('\'');
 }
 
-/// Runs `bihrt ARGS...` with stdout and stderr captured in files of `dir`.
-inline CliRun run_cli(const TempDir& dir, const std::vector<std::string>& args) {
+/// Runs `bihrt ARGS...` with stdout and stderr captured in files of `dir`; `launcher` (mpirun
+/// and its options, env and its variables) comes first on the command line.
+inline CliRun run_cli(const TempDir& dir, const std::vector<std::string>& args,
+                      const std::vector<std::string>& launcher = {}) {
   const std::filesystem::path out = dir.path() / "stdout.txt", err = dir.path() / "stderr.txt";
   std::string command;
+  for (const std::string& word : launcher) {
+    append_quoted(command, word);
+    command.push_back(' ');
+  }
   append_quoted(command, BIHRT_CLI_PATH);
   for (const std::string& arg : args) {
     command.push_back(' ');

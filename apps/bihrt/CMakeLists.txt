@@ -19,4 +19,13 @@ if(BIHRT_WITH_VIEWER)
   target_link_libraries(bihrt_cli PRIVATE SDL2::SDL2 PkgConfig::IMGUI)
   target_compile_definitions(bihrt_cli PRIVATE BIHRT_WITH_VIEWER=1)
 endif()
+if(BIHRT_WITH_MPI)
+  # The ranks of an MPI job for `bihrt render`, in mpi/: MPI stays out of the library and out of
+  # every other file of the tool.
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  target_sources(bihrt_cli PRIVATE mpi/mpi_ranks.cpp)
+  target_include_directories(bihrt_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(bihrt_cli PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(bihrt_cli PRIVATE BIHRT_WITH_MPI=1)
+endif()
 install(TARGETS bihrt_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,10 +1,14 @@
 // bihrt render ANIM: ray trace one frame, or N frames spread over the whole animation, to PNG
-// (and optionally to a video through ffmpeg), with any strategy.
+// (and optionally to a video through ffmpeg), with any strategy. Under mpirun the ranks share
+// the work (ranks.hpp): the frames, dealt out round-robin, each rank writing its own; or one
+// frame's tiles, gathered by rank 0, which writes the image. Either way every output file is
+// the one a single process writes, byte for byte.
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -12,6 +16,7 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -22,7 +27,8 @@
 #include "bihrt/strategies.hpp"
 #include "cli.hpp"
 #include "image_size.hpp"
-#include "progress.hpp"
+#include "ranks.hpp"
+#include "shared_progress.hpp"
 #include "strategy_options.hpp"
 
 extern char** environ;
@@ -196,60 +202,107 @@ double elapsed_ms(std::chrono::steady_clock::time_point since) {
       .count();
 }
 
-void render_single(const RenderCommand& command, Strategy& strategy, Renderer& renderer) {
-  const std::string out = command.out.empty() ? kDefaultImage : command.out;
-  const auto start = std::chrono::steady_clock::now();
-  strategy.prepare(command.time);
-  const double prepare_ms = elapsed_ms(start);
-  const FrameStats stats = renderer.render(strategy, command.time);
-  create_parent_directory(out);
-  take(write_png(renderer.image(), out));
+// What a render needs once its options are checked and its animation loaded. Not movable: the
+// strategy and the renderer point into `loaded`.
+struct RenderJob {
+  RenderJob() = default;
+  RenderJob(const RenderJob&) = delete;
+  RenderJob& operator=(const RenderJob&) = delete;
+
+  std::optional<LoadedAnimation> loaded;
+  std::unique_ptr<Strategy> strategy;
+  std::optional<Renderer> renderer;
+  std::optional<FrameNumber> number;            // with --frames
+  std::optional<std::filesystem::path> ffmpeg;  // with --video, on rank 0
+};
+
+// " on 3 processes" under mpirun, nothing for one.
+std::string processes_note(const Ranks& ranks) {
+  return ranks.count() > 1 ? " on " + std::to_string(ranks.count()) + " processes" : "";
+}
+
+// `counts` are the rays and primary hits, `times` the prepare, trace and shade milliseconds.
+void print_single_summary(const RenderCommand& command, const Renderer& renderer,
+                          const std::string& out, std::span<const double, 2> counts,
+                          std::span<const double, 3> times, const std::string& note) {
   const int samples = renderer.motion_blurred() ? command.samples : 1;
   char blur[96] = "";
   if (renderer.motion_blurred())
     std::snprintf(blur, sizeof blur, ", shutter %g with %d rays per pixel", double(command.shutter),
                   samples);
   std::printf(
-      "%s: %dx%d at T=%g%s with %s: prepare %.2f ms, trace %.2f ms, shade %.2f ms, "
+      "%s: %dx%d at T=%g%s with %s%s: prepare %.2f ms, trace %.2f ms, shade %.2f ms, "
       "%llu rays, %.4g%% of the primary rays hit\n",
       out.c_str(), renderer.image().width(), renderer.image().height(), double(command.time), blur,
-      command.strategy.strategy.c_str(), prepare_ms, stats.trace_ms, stats.shade_ms,
-      static_cast<unsigned long long>(stats.rays),
-      100.0 * double(stats.primary_hits) /
-          double(renderer.prim_ids().size() * std::size_t(samples)));
+      command.strategy.strategy.c_str(), note.c_str(), times[0], times[1], times[2],
+      static_cast<unsigned long long>(counts[0]),
+      100.0 * counts[1] / double(renderer.prim_ids().size() * std::size_t(samples)));
 }
 
-void render_frames(const RenderCommand& command, const FrameNumber& number, float duration,
-                   Strategy& strategy, Renderer& renderer) {
-  const std::string pattern = command.out.empty() ? kDefaultFramePattern : command.out;
-  create_parent_directory(frame_path(pattern, number, 0));
-  double prepare_ms = 0, trace_ms = 0, shade_ms = 0;
+// Without --frames every rank renders its share of the tiles, and rank 0 ORs the shares'
+// images together (Renderer::render with a TileShare) and writes the image.
+void render_single(const RenderCommand& command, RenderJob& job, Ranks& ranks) {
+  const std::string out = command.out.empty() ? kDefaultImage : command.out;
+  Strategy& strategy = *job.strategy;
+  Renderer& renderer = *job.renderer;
   const auto start = std::chrono::steady_clock::now();
-  {
-    ProgressBar progress(command.frames, "render");
-    for (std::size_t frame = 0; frame < command.frames; ++frame) {
+  strategy.prepare(command.time);
+  const double prepare_ms = elapsed_ms(start);
+  const FrameStats stats =
+      renderer.render(strategy, command.time, TileShare{ranks.rank(), ranks.count()});
+  Image image = renderer.image();
+  ranks.or_into_root(std::as_writable_bytes(image.pixels()));
+  // The rays and hits of every rank; the slowest rank's times, which the frame waited for.
+  std::array<double, 2> counts = {double(stats.rays), double(stats.primary_hits)};
+  std::array<double, 3> times = {prepare_ms, stats.trace_ms, stats.shade_ms};
+  ranks.sum_into_root(counts);
+  ranks.max_into_root(times);
+  ranks.agree([&] {
+    if (!ranks.is_root()) return;
+    create_parent_directory(out);
+    take(write_png(image, out));
+    print_single_summary(command, renderer, out, counts, times, processes_note(ranks));
+  });
+}
+
+// With --frames rank r renders frames r, r + P, r + 2P, ... of P ranks: dealt out round-robin
+// rather than in blocks, so that a stretch of costly frames is shared too.
+void render_frames(const RenderCommand& command, RenderJob& job, Ranks& ranks) {
+  const std::string pattern = command.out.empty() ? kDefaultFramePattern : command.out;
+  const float duration = job.loaded->animation.duration();
+  // Summed over this rank's frames: prepare, trace, shade milliseconds.
+  std::array<double, 3> sums = {0, 0, 0};
+  const auto start = std::chrono::steady_clock::now();
+  ranks.agree([&] {
+    SharedProgress progress(ranks, command.frames, "render");
+    for (auto frame = std::size_t(ranks.rank()); frame < command.frames;
+         frame += std::size_t(ranks.count())) {
       const float time = frame_time(frame, command.frames, duration);
       const auto prepare_start = std::chrono::steady_clock::now();
-      strategy.prepare(time);
-      prepare_ms += elapsed_ms(prepare_start);
-      const FrameStats stats = renderer.render(strategy, time);
-      trace_ms += stats.trace_ms;
-      shade_ms += stats.shade_ms;
-      take(write_png(renderer.image(), frame_path(pattern, number, frame)));
+      job.strategy->prepare(time);
+      sums[0] += elapsed_ms(prepare_start);
+      const FrameStats stats = job.renderer->render(*job.strategy, time);
+      sums[1] += stats.trace_ms;
+      sums[2] += stats.shade_ms;
+      take(write_png(job.renderer->image(), frame_path(pattern, *job.number, frame)));
       progress.advance();
     }
-  }
+  });
+  ranks.sum_into_root(sums);
+  if (!ranks.is_root()) return;
   const double total_ms = elapsed_ms(start);
   const double frames = double(command.frames);
   std::printf(
-      "%s: %zu frames over T in [0, %g] with %s in %.2f s (%.2f fps); per frame: "
+      "%s: %zu frames over T in [0, %g] with %s%s in %.2f s (%.2f fps); per frame: "
       "prepare %.2f ms, trace %.2f ms, shade %.2f ms\n",
       pattern.c_str(), command.frames, double(duration), command.strategy.strategy.c_str(),
-      total_ms / 1000.0, frames * 1000.0 / total_ms, prepare_ms / frames, trace_ms / frames,
-      shade_ms / frames);
+      processes_note(ranks).c_str(), total_ms / 1000.0, frames * 1000.0 / total_ms,
+      sums[0] / frames, sums[1] / frames, sums[2] / frames);
 }
 
-void run_render(const RenderCommand& command) {
+// Checks the options, loads the animation and makes the strategy and the renderer. Every rank
+// does it all itself: each finds the same mistakes, and each needs the animation.
+std::unique_ptr<RenderJob> set_up(const RenderCommand& command, const Ranks& ranks) {
   // Everything that does not need the animation is checked before loading it, so a typo fails
   // at once rather than after a long load.
   const ImageSize size = parse_size(command.size);
@@ -262,31 +315,30 @@ void run_render(const RenderCommand& command) {
     throw UserError("--fov must be between 0 and 180 degrees (exclusive)");
   if (command.fps < 1) throw UserError("--fps must be at least 1");
   check_motion_blur_options(command.shutter, command.samples);
-  std::optional<FrameNumber> number;
+  auto job = std::make_unique<RenderJob>();
+  const std::string pattern = command.out.empty() ? kDefaultFramePattern : command.out;
   if (animated) {
-    const std::string pattern = command.out.empty() ? kDefaultFramePattern : command.out;
-    number = find_frame_number(pattern);
-    if (!number)
+    job->number = find_frame_number(pattern);
+    if (!job->number)
       throw UserError("--out '" + pattern +
                       "': with --frames, give a pattern with one frame number such as %04d "
                       "(e.g. out/frame_%04d.png)");
   }
-  std::optional<std::filesystem::path> ffmpeg;
   if (!command.video.empty()) {
     if (!animated) throw UserError("--video needs --frames N: a video of one frame is an image");
-    ffmpeg = find_on_path("ffmpeg");
-    if (!ffmpeg)
+    // Only rank 0 encodes; the machines of the others need no ffmpeg.
+    if (ranks.is_root()) job->ffmpeg = find_on_path("ffmpeg");
+    if (ranks.is_root() && !job->ffmpeg)
       throw UserError(
           "--video: ffmpeg is not on PATH; install ffmpeg, or drop --video and "
           "encode the PNG frames later");
   }
 
-  const LoadedAnimation loaded = take(load_animation(command.animation, command.load));
-  const float duration = loaded.animation.duration();
-  if (!animated) check_time_in_animation(command.time, loaded.animation);
-  const std::unique_ptr<Strategy> strategy =
-      make_any_strategy(command.strategy.strategy, loaded.animation, command.strategy.bih);
-  if (command.shutter > 0.0f && !strategy->traces_own_time())
+  job->loaded.emplace(take(load_animation(command.animation, command.load)));
+  const Animation& animation = job->loaded->animation;
+  if (!animated) check_time_in_animation(command.time, animation);
+  job->strategy = make_any_strategy(command.strategy.strategy, animation, command.strategy.bih);
+  if (command.shutter > 0.0f && !job->strategy->traces_own_time())
     throw UserError("--shutter: strategy '" + command.strategy.strategy +
                     "' traces every ray at the frame's time; motion blur needs one that traces "
                     "each ray at its own: " +
@@ -299,16 +351,26 @@ void run_render(const RenderCommand& command) {
   options.threads = command.threads;
   options.shutter = command.shutter;
   options.samples = command.samples;
-  Renderer renderer =
-      take(Renderer::create(loaded.animation, make_camera(command, loaded, size), options));
+  job->renderer.emplace(
+      take(Renderer::create(animation, make_camera(command, *job->loaded, size), options)));
+  if (animated) create_parent_directory(frame_path(pattern, *job->number, 0));
+  return job;
+}
 
-  if (!animated) return render_single(command, *strategy, renderer);
-  render_frames(command, *number, duration, *strategy, renderer);
-  if (ffmpeg) {
+void run_render(const RenderCommand& command) {
+  Ranks& ranks = cli::ranks();
+  std::unique_ptr<RenderJob> job;
+  ranks.agree([&] { job = set_up(command, ranks); });
+  if (!job->number) return render_single(command, *job, ranks);
+  render_frames(command, *job, ranks);
+  if (command.video.empty()) return;
+  // After every rank's frames are written (render_frames agreed on them).
+  ranks.agree([&] {
+    if (!ranks.is_root()) return;
     const std::string pattern = command.out.empty() ? kDefaultFramePattern : command.out;
-    encode_video(*ffmpeg, pattern, command.fps, command.video);
+    encode_video(*job->ffmpeg, pattern, command.fps, command.video);
     std::printf("%s: %zu frames at %d fps\n", command.video.c_str(), command.frames, command.fps);
-  }
+  });
 }
 
 void add_render(CLI::App& app) {
@@ -319,7 +381,11 @@ void add_render(CLI::App& app) {
       "images spread evenly over the whole animation, T = 0 .. K-1 for K keyframes. One primary "
       "ray per pixel, smooth normals, a headlight; shadows and ambient occlusion on request. The "
       "camera is fixed for the whole animation and frames all of it from the front, slightly "
-      "above. Prints the time spent preparing the strategy, tracing and shading.");
+      "above. Prints the time spent preparing the strategy, tracing and shading. Under "
+      "'mpirun -n P' (a bihrt built with MPI) the P processes share the work: the --frames "
+      "round-robin, each process writing its own frames' files; one image's tiles, rank 0 "
+      "gathering them and writing the image. The files are those of one process, byte for byte; "
+      "rank 0 alone prints and draws the progress bar.");
   render->add_option("animation", command->animation, kAnimationHelp)->required();
   add_load_options(*render, command->load);
   add_strategy_options(*render, command->strategy);
@@ -369,7 +435,8 @@ void add_render(CLI::App& app) {
                    "and their colours averaged (default 1; try 8 or 16 for smooth blur)")
       ->capture_default_str();
   render->add_option("--threads", command->threads,
-                     "Rendering threads; 0 (default) uses every hardware thread");
+                     "Rendering threads (of each process under mpirun); 0 (default) uses every "
+                     "hardware thread");
   render->callback([command] { run_render(*command); });
 }
 

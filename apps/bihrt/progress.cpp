@@ -23,11 +23,11 @@ std::string format_duration(double seconds) {
 
 }  // namespace
 
-ProgressBar::ProgressBar(std::size_t total, std::string label, std::string unit)
+ProgressBar::ProgressBar(std::size_t total, std::string label, std::string unit, Shown shown)
     : total_(total),
       label_(std::move(label)),
       unit_(std::move(unit)),
-      enabled_(::isatty(STDERR_FILENO) == 1),
+      enabled_(shown == Shown::always || ::isatty(STDERR_FILENO) == 1),
       start_(Clock::now()),
       last_draw_(start_) {
   if (enabled_) draw();

@@ -1,5 +1,5 @@
 // ProgressBar: one self-redrawing stderr line "label [####....] 12/48 frames  3.1 fps  ETA 0:11",
-// shown only when stderr is a terminal, so that logs and pipes stay clean.
+// shown by default only when stderr is a terminal, so that logs and pipes stay clean.
 #pragma once
 
 #include <chrono>
@@ -10,8 +10,15 @@ namespace bihrt::cli {
 
 class ProgressBar {
  public:
+  enum class Shown {
+    on_terminal,
+    /// For a process that cannot tell: mpirun gives its ranks a pipe for stderr whether or not
+    /// its own is a terminal.
+    always,
+  };
   /// `unit` names what is counted ("frames").
-  ProgressBar(std::size_t total, std::string label, std::string unit = "frames");
+  ProgressBar(std::size_t total, std::string label, std::string unit = "frames",
+              Shown shown = Shown::on_terminal);
   /// Ends the line if anything was drawn, so that an error message starts on a line of its own.
   ~ProgressBar();
   ProgressBar(const ProgressBar&) = delete;
