@@ -62,6 +62,11 @@ struct RenderCommand {
   const CLI::Option* frames_option = nullptr;
 };
 
+// The --out pattern of the frames with --frames.
+std::string frame_pattern(const RenderCommand& command) {
+  return command.out.empty() ? kDefaultFramePattern : command.out;
+}
+
 Vec3 parse_vec3(const std::string& text, const char* flag) {
   Vec3 v;
   const char* p = text.c_str();
@@ -268,7 +273,7 @@ void render_single(const RenderCommand& command, RenderJob& job, Ranks& ranks) {
 // With --frames rank r renders frames r, r + P, r + 2P, ... of P ranks: dealt out round-robin
 // rather than in blocks, so that a stretch of costly frames is shared too.
 void render_frames(const RenderCommand& command, RenderJob& job, Ranks& ranks) {
-  const std::string pattern = command.out.empty() ? kDefaultFramePattern : command.out;
+  const std::string pattern = frame_pattern(command);
   const float duration = job.loaded->animation.duration();
   // Summed over this rank's frames: prepare, trace, shade milliseconds.
   std::array<double, 3> sums = {0, 0, 0};
@@ -316,7 +321,7 @@ std::unique_ptr<RenderJob> set_up(const RenderCommand& command, const Ranks& ran
   if (command.fps < 1) throw UserError("--fps must be at least 1");
   check_motion_blur_options(command.shutter, command.samples);
   auto job = std::make_unique<RenderJob>();
-  const std::string pattern = command.out.empty() ? kDefaultFramePattern : command.out;
+  const std::string pattern = frame_pattern(command);
   if (animated) {
     job->number = find_frame_number(pattern);
     if (!job->number)
@@ -367,8 +372,7 @@ void run_render(const RenderCommand& command) {
   // After every rank's frames are written (render_frames agreed on them).
   ranks.agree([&] {
     if (!ranks.is_root()) return;
-    const std::string pattern = command.out.empty() ? kDefaultFramePattern : command.out;
-    encode_video(*job->ffmpeg, pattern, command.fps, command.video);
+    encode_video(*job->ffmpeg, frame_pattern(command), command.fps, command.video);
     std::printf("%s: %zu frames at %d fps\n", command.video.c_str(), command.frames, command.fps);
   });
 }

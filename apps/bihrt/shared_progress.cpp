@@ -11,10 +11,12 @@ SharedProgress::SharedProgress(Ranks& ranks, std::size_t total, std::string labe
 }
 
 SharedProgress::~SharedProgress() {
-  if (bar_)
-    bar_->advance(ranks_.collect_progress(true));
-  else
+  if (!bar_) {
     ranks_.report_progress(done_, true);
+    return;
+  }
+  // A bar that is full has drawn itself for the last time already.
+  if (const std::size_t more = ranks_.collect_progress(true); more > 0) bar_->advance(more);
 }
 
 void SharedProgress::advance() {
