@@ -37,8 +37,9 @@ std::size_t error_lines(const std::string& text) {
 }
 
 // Small frames on one thread per rank: 3 ranks share this machine's two cores.
-const std::vector<std::string> kDoll = {"render", "builtin:doll", "--size", "64x64", "--threads",
-                                        "1",      "--shadows"};
+const std::vector<std::string> kDoll = {
+    "render", "builtin:doll", "--size", "64x64", "--threads", "1", "--shadows",
+};
 
 class MpiRender : public ::testing::Test {
  protected:
@@ -50,8 +51,9 @@ class MpiRender : public ::testing::Test {
   }
 
   // mpirun as these tests need it on one machine, in a container: as root, more ranks than
-  // cores, no ranks bound to cores (3 ranks bound to 2 cores would queue), and the ranks
-  // talking over shared memory alone, so that no network interface is needed.
+  // cores, no rank bound to a core (mpirun binds up to 2 ranks, and a bound rank waits for
+  // its core while other tests run there), and the ranks talking over shared memory alone.
+  // (mpirun itself needs the loopback interface at least.)
   static std::vector<std::string> mpirun(int ranks) {
     return {BIHRT_MPIEXEC,
             "--allow-run-as-root",
