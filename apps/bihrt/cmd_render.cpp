@@ -18,6 +18,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "animation_options.hpp"
@@ -221,6 +222,14 @@ struct RenderJob {
   std::optional<std::filesystem::path> ffmpeg;  // with --video, on rank 0
 };
 
+// --threads 0 is every hardware thread of the machine; ranks that share a machine share them
+// out, rather than each start that many threads on the same cores.
+unsigned render_threads(const RenderCommand& command, const Ranks& ranks) {
+  const auto sharing = unsigned(ranks.count_on_this_machine());
+  if (command.threads != 0 || sharing == 1) return command.threads;
+  return std::max(1u, std::thread::hardware_concurrency() / sharing);
+}
+
 // " on 3 processes" under mpirun, nothing for one.
 std::string processes_note(const Ranks& ranks) {
   return ranks.count() > 1 ? " on " + std::to_string(ranks.count()) + " processes" : "";
@@ -353,7 +362,7 @@ std::unique_ptr<RenderJob> set_up(const RenderCommand& command, const Ranks& ran
   options.height = size.height;
   options.shadows = command.shadows;
   options.ao_samples = command.ao_samples;
-  options.threads = command.threads;
+  options.threads = render_threads(command, ranks);
   options.shutter = command.shutter;
   options.samples = command.samples;
   job->renderer.emplace(
@@ -440,7 +449,7 @@ void add_render(CLI::App& app) {
       ->capture_default_str();
   render->add_option("--threads", command->threads,
                      "Rendering threads (of each process under mpirun); 0 (default) uses every "
-                     "hardware thread");
+                     "hardware thread, shared out among the processes of mpirun on one machine");
   render->callback([command] { run_render(*command); });
 }
 

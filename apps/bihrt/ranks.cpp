@@ -41,6 +41,7 @@ class OneProcess final : public Ranks {
  public:
   int rank() const override { return 0; }
   int count() const override { return 1; }
+  int count_on_this_machine() const override { return 1; }
   void agree(const std::function<void()>& step) override { step(); }
   void or_into_root(std::span<std::byte>) override {}
   void sum_into_root(std::span<double>) override {}

@@ -22,6 +22,8 @@ class Ranks {
   /// This process's rank, 0 to count() - 1.
   virtual int rank() const = 0;
   virtual int count() const = 0;
+  /// How many ranks run on this rank's machine, this one included: they share its cores.
+  virtual int count_on_this_machine() const = 0;
   /// Rank 0 prints, draws the progress bar and writes what is written once.
   bool is_root() const { return rank() == 0; }
 

@@ -45,6 +45,10 @@ class MpiRanks final : public Ranks {
     MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
     MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
     MPI_Comm_size(MPI_COMM_WORLD, &count_);
+    MPI_Comm machine = MPI_COMM_NULL;
+    MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, rank_, MPI_INFO_NULL, &machine);
+    MPI_Comm_size(machine, &count_on_this_machine_);
+    MPI_Comm_free(&machine);
     reported_.resize(std::size_t(count_), 0);
   }
   ~MpiRanks() override { MPI_Finalize(); }
@@ -53,6 +57,7 @@ class MpiRanks final : public Ranks {
 
   int rank() const override { return rank_; }
   int count() const override { return count_; }
+  int count_on_this_machine() const override { return count_on_this_machine_; }
 
   void agree(const std::function<void()>& step) override {
     std::optional<std::string> failure;
@@ -162,6 +167,7 @@ class MpiRanks final : public Ranks {
 
   int rank_ = 0;
   int count_ = 1;
+  int count_on_this_machine_ = 1;
   // A rank's report, kept until MPI has sent it: {items done, finished}.
   std::array<unsigned long long, 2> report_{};
   MPI_Request report_request_ = MPI_REQUEST_NULL;
