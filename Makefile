@@ -27,10 +27,11 @@ demo: build
 	$(BUILD)/bin/bihrt bench --quick
 
 # The tests of many threads at once (the lazy tree, auto's cost tally) also run under
-# ThreadSanitizer, in a build of their own.
+# ThreadSanitizer, in a build of their own (without MPI, as asan below).
 tsan: setup
 	@cmake -S . -B $(TSAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBIHRT_SANITIZE=thread \
-	  -DBIHRT_BUILD_APPS=OFF -DBIHRT_BUILD_BENCH=OFF -DBIHRT_WITH_EMBREE=OFF > /dev/null
+	  -DBIHRT_BUILD_APPS=OFF -DBIHRT_BUILD_BENCH=OFF -DBIHRT_WITH_EMBREE=OFF \
+	  -DBIHRT_WITH_MPI=OFF > /dev/null
 	@cmake --build $(TSAN_BUILD) -j $(JOBS) --target lazy_threads_test auto_strategy_test
 	TSAN_OPTIONS="halt_on_error=1 suppressions=tests/tsan.supp" $(TSAN_BUILD)/bin/lazy_threads_test
 	TSAN_OPTIONS="halt_on_error=1 suppressions=tests/tsan.supp" $(TSAN_BUILD)/bin/auto_strategy_test \
