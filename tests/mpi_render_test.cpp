@@ -23,17 +23,18 @@ using test::run_cli;
 
 #if BIHRT_WITH_MPI
 
+// How many times `part` occurs in `text`.
+std::size_t occurrences(const std::string& text, const std::string& part) {
+  std::size_t count = 0;
+  for (std::size_t at = text.find(part); at != std::string::npos; at = text.find(part, at + 1))
+    ++count;
+  return count;
+}
+
 // How many lines of `text` start with "bihrt: error: " (mpirun adds lines of its own when a
 // rank fails).
 std::size_t error_lines(const std::string& text) {
-  std::size_t count = 0;
-  std::size_t at = 0;
-  for (;;) {
-    if (text.compare(at, 14, "bihrt: error: ") == 0) ++count;
-    at = text.find('\n', at);
-    if (at == std::string::npos) return count;
-    ++at;
-  }
+  return occurrences("\n" + text, "\nbihrt: error: ");
 }
 
 // Small frames on one thread per rank: 3 ranks share this machine's two cores.
@@ -172,6 +173,14 @@ TEST_F(MpiRender, AFrameThatOneRankCannotWriteStopsEveryRank) {
   // written.
   EXPECT_EQ(test::files_in(out),
             (std::vector<std::string>{"f_00.png", "f_01.png", "f_02.png", "f_03.png", "f_04.png"}));
+}
+
+TEST_F(MpiRender, HelpIsPrintedOnce) {
+  const test::TempDir dir;
+  const CliRun run = run_cli(dir, {"render", "--help"}, mpirun(2));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(occurrences(run.out, "Usage:"), 1u) << run.out;
+  EXPECT_NE(run.out.find("mpirun"), std::string::npos) << run.out;
 }
 
 TEST_F(MpiRender, OtherCommandsRefuseToRunInEveryRank) {
