@@ -161,18 +161,23 @@ TEST_F(MpiRender, AMistakeOfEveryRankIsPrintedOnceAndWritesNothing) {
 
 TEST_F(MpiRender, AFrameThatOneRankCannotWriteStopsEveryRank) {
   const test::TempDir dir;
-  // Frame 3 is rank 1's of 2, and a directory has taken its place.
+  // Frame 1 is rank 1's first of 2, and a directory has taken its place: rank 1 fails at once,
+  // and rank 0 stops long before the last of its 20 frames.
   const fs::path out = dir.path() / "out";
-  fs::create_directories(out / "f_03.png");
+  fs::create_directories(out / "f_01.png");
   const CliRun run = run_cli(
-      dir, with(kDoll, {"--frames", "6", "--out", (out / "f_%02d.png").string()}), mpirun(2));
+      dir, with(kDoll, {"--ao", "2", "--frames", "40", "--out", (out / "f_%02d.png").string()}),
+      mpirun(2));
   EXPECT_EQ(run.exit_code, 2) << run.err;
   EXPECT_EQ(error_lines(run.err), 1u) << run.err;
-  EXPECT_NE(run.err.find("f_03.png"), std::string::npos) << run.err;
-  // Rank 0 wrote its frames 0, 2 and 4, rank 1 frame 1 and stopped at 3; no file is half
-  // written.
-  EXPECT_EQ(test::files_in(out),
-            (std::vector<std::string>{"f_00.png", "f_01.png", "f_02.png", "f_03.png", "f_04.png"}));
+  EXPECT_NE(run.err.find("f_01.png"), std::string::npos) << run.err;
+  EXPECT_FALSE(fs::exists(out / "f_38.png"));
+  // Rank 0's first frames, none of rank 1's, no file half written.
+  for (const std::string& name : test::files_in(out)) {
+    ASSERT_TRUE(name.size() == 8 && name.starts_with("f_") && name.ends_with(".png")) << name;
+    const int frame = std::stoi(name.substr(2, 2));
+    EXPECT_TRUE(frame == 1 || frame % 2 == 0) << name;
+  }
 }
 
 TEST_F(MpiRender, HelpIsPrintedOnce) {

@@ -291,6 +291,7 @@ void render_frames(const RenderCommand& command, RenderJob& job, Ranks& ranks) {
     SharedProgress progress(ranks, command.frames, "render");
     for (auto frame = std::size_t(ranks.rank()); frame < command.frames;
          frame += std::size_t(ranks.count())) {
+      if (ranks.another_rank_failed()) break;  // agree() reports it
       const float time = frame_time(frame, command.frames, duration);
       const auto prepare_start = std::chrono::steady_clock::now();
       job.strategy->prepare(time);

@@ -43,6 +43,7 @@ class OneProcess final : public Ranks {
   int count() const override { return 1; }
   int count_on_this_machine() const override { return 1; }
   void agree(const std::function<void()>& step) override { step(); }
+  bool another_rank_failed() override { return false; }
   void or_into_root(std::span<std::byte>) override {}
   void sum_into_root(std::span<double>) override {}
   void max_into_root(std::span<double>) override {}

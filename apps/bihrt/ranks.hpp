@@ -32,6 +32,9 @@ class Ranks {
   /// print. So a mistake that only one rank meets (a file missing on its machine, a frame it
   /// cannot write) stops them all, and none is left waiting for the others.
   virtual void agree(const std::function<void()>& step) = 0;
+  /// Whether another rank has failed in the agree() step being run: this one can stop its
+  /// share then, rather than finish it for nothing, and agree() throws the failure.
+  virtual bool another_rank_failed() = 0;
 
   /// Rank 0's `bytes` become the bytewise OR of every rank's; the others' stay as they are.
   virtual void or_into_root(std::span<std::byte> bytes) = 0;

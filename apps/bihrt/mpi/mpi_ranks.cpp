@@ -23,6 +23,7 @@ namespace {
 // report is never taken for an error message.
 constexpr int kProgressTag = 1;
 constexpr int kErrorTag = 2;
+constexpr int kFailedTag = 3;
 
 // How often a rank that waits for the others looks again. OpenMPI's blocking calls spin on a
 // core while they wait; a rank that finished its frames early would take that core from a rank
@@ -51,7 +52,10 @@ class MpiRanks final : public Ranks {
     MPI_Comm_free(&machine);
     reported_.resize(std::size_t(count_), 0);
   }
-  ~MpiRanks() override { MPI_Finalize(); }
+  ~MpiRanks() override {
+    receive_unread_failure_notices();
+    MPI_Finalize();
+  }
   MpiRanks(const MpiRanks&) = delete;
   MpiRanks& operator=(const MpiRanks&) = delete;
 
@@ -65,6 +69,7 @@ class MpiRanks final : public Ranks {
       step();
     } catch (const UserError& error) {
       failure = error.what();
+      tell_others_of_failure();
     }
     wait_idly_for_all();
     int first_failed = failure ? rank_ : count_;
@@ -74,6 +79,12 @@ class MpiRanks final : public Ranks {
     if (first_failed != 0 && rank_ == first_failed) send_text(message, 0, kErrorTag);
     if (first_failed != 0 && rank_ == 0) message = receive_text(first_failed, kErrorTag);
     throw UserError(message);
+  }
+
+  bool another_rank_failed() override {
+    int arrived = 0;
+    MPI_Iprobe(MPI_ANY_SOURCE, kFailedTag, MPI_COMM_WORLD, &arrived, MPI_STATUS_IGNORE);
+    return arrived != 0;
   }
 
   void or_into_root(std::span<std::byte> bytes) override {
@@ -141,6 +152,29 @@ class MpiRanks final : public Ranks {
     MPI_Reduce(rank_ == 0 ? MPI_IN_PLACE : data, data, count, type, op, 0, MPI_COMM_WORLD);
   }
 
+  // An empty message to every other rank, for another_rank_failed(); sent once, since the
+  // failure ends the run.
+  void tell_others_of_failure() {
+    if (!failure_notices_.empty()) return;
+    failure_notices_.resize(std::size_t(count_ - 1), MPI_REQUEST_NULL);
+    std::size_t notice = 0;
+    for (int other = 0; other < count_; ++other)
+      if (other != rank_)
+        MPI_Isend(nullptr, 0, MPI_INT, other, kFailedTag, MPI_COMM_WORLD,
+                  &failure_notices_[notice++]);
+  }
+
+  // MPI_Finalize wants every message received: each rank takes in the notices of every rank
+  // that failed but itself, however far it got before they came.
+  void receive_unread_failure_notices() {
+    const int told = failure_notices_.empty() ? 0 : 1;
+    int failed_ranks = 0;
+    MPI_Allreduce(&told, &failed_ranks, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD);
+    for (int notice = 0; notice < failed_ranks - told; ++notice)
+      MPI_Recv(nullptr, 0, MPI_INT, MPI_ANY_SOURCE, kFailedTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    MPI_Waitall(int(failure_notices_.size()), failure_notices_.data(), MPI_STATUSES_IGNORE);
+  }
+
   void wait_idly_for_all() {
     MPI_Request request = MPI_REQUEST_NULL;
     MPI_Ibarrier(MPI_COMM_WORLD, &request);
@@ -172,6 +206,7 @@ class MpiRanks final : public Ranks {
   std::array<unsigned long long, 2> report_{};
   MPI_Request report_request_ = MPI_REQUEST_NULL;
   bool report_in_flight_ = false;
+  std::vector<MPI_Request> failure_notices_;  // sent by this rank, if it failed
   // Rank 0's tally of the others' reports.
   std::vector<std::size_t> reported_;
   int finished_ranks_ = 0;
