@@ -34,6 +34,7 @@ ProgressBar::ProgressBar(std::size_t total, std::string label, std::string unit,
 }
 
 ProgressBar::~ProgressBar() {
+  if (drawn_ && done_ != drawn_done_) draw();
   if (drawn_) std::fputc('\n', stderr);
 }
 
@@ -64,6 +65,7 @@ void ProgressBar::draw() {
                done_, total_, unit_.c_str(), rate, rate_unit.c_str(), eta.c_str());
   std::fflush(stderr);
   drawn_ = true;
+  drawn_done_ = done_;
 }
 
 }  // namespace bihrt::cli

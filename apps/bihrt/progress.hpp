@@ -19,7 +19,8 @@ class ProgressBar {
   /// `unit` names what is counted ("frames").
   ProgressBar(std::size_t total, std::string label, std::string unit = "frames",
               Shown shown = Shown::on_terminal);
-  /// Ends the line if anything was drawn, so that an error message starts on a line of its own.
+  /// Ends the line if anything was drawn, so that an error message starts on a line of its own,
+  /// after the count reached (a render that failed part of the way shows how far it got).
   ~ProgressBar();
   ProgressBar(const ProgressBar&) = delete;
   ProgressBar& operator=(const ProgressBar&) = delete;
@@ -40,6 +41,7 @@ class ProgressBar {
   std::string unit_;
   bool enabled_;
   bool drawn_ = false;
+  std::size_t drawn_done_ = 0;  // the count last drawn
   Clock::time_point start_;
   Clock::time_point last_draw_;
 };
