@@ -23,17 +23,18 @@ std::string format_duration(double seconds) {
 
 }  // namespace
 
-ProgressBar::ProgressBar(std::size_t total, std::string label, std::string unit)
+ProgressBar::ProgressBar(std::size_t total, std::string label, std::string unit, Shown shown)
     : total_(total),
       label_(std::move(label)),
       unit_(std::move(unit)),
-      enabled_(::isatty(STDERR_FILENO) == 1),
+      enabled_(shown == Shown::always || ::isatty(STDERR_FILENO) == 1),
       start_(Clock::now()),
       last_draw_(start_) {
   if (enabled_) draw();
 }
 
 ProgressBar::~ProgressBar() {
+  if (drawn_ && done_ != drawn_done_) draw();
   if (drawn_) std::fputc('\n', stderr);
 }
 
@@ -64,6 +65,7 @@ void ProgressBar::draw() {
                done_, total_, unit_.c_str(), rate, rate_unit.c_str(), eta.c_str());
   std::fflush(stderr);
   drawn_ = true;
+  drawn_done_ = done_;
 }
 
 }  // namespace bihrt::cli
