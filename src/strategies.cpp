@@ -4,6 +4,7 @@
 
 #include "bihrt/auto_strategy.hpp"
 #include "bihrt/bih/bih_strategies.hpp"
+#include "bihrt/bih/temporal_sah.hpp"
 #include "bihrt/bih/traversal.hpp"
 #include "bihrt/brute_force.hpp"
 #include "bihrt/still_parts.hpp"
@@ -78,6 +79,9 @@ Result<std::unique_ptr<Strategy>> make_strategy(std::string_view name, const Ani
     return Error{"BIH max_depth " + std::to_string(config.max_depth) +
                  " is deeper than the traversal stack (at most " +
                  std::to_string(kMaxTraversalDepth) + ")"};
+  if (config.temporal_sah_samples > kMaxTemporalSahSamples)
+    return Error{"temporal SAH over " + std::to_string(config.temporal_sah_samples) +
+                 " times: at most " + std::to_string(kMaxTemporalSahSamples)};
   // The reference stays a plain loop over the whole mesh.
   if (name == "brute-force" || config.still_parts == StillParts::kTogether)
     return make_whole_strategy(name, animation, config);

@@ -353,7 +353,7 @@ WalkedTree walk_tree_of(const std::string& name, float time, const BihConfig& co
   } else if (const auto* precomputed = dynamic_cast<const PrecomputedStrategy*>(&serving)) {
     // The pair's tree with its planes blended to the frame's time, as traversal sees it.
     const KeyframeTime at = precomputed->locate(time);
-    bounds = precomputed->tree(at.pair).bounds;
+    bounds = precomputed->tree_at(at).bounds;
     walk(precomputed->nodes_at(at), 0, bounds, 0, walked);
   } else {
     ADD_FAILURE() << name << " serves no BIH";
@@ -469,6 +469,26 @@ TEST(CliStats, SahSplitsGiveKeyframePairTreesNoHigherCost) {
     const double cut = stats_json(dir, animation, "precomputed", "1.5").at("sah_cost");
     EXPECT_LT(cut, 0.8 * global);
   }
+}
+
+TEST(CliStats, PairTreeOptionsReachTheTrees) {
+  const TempDir dir;
+  const auto run_stats = [&](std::vector<std::string> options) {
+    std::vector<std::string> args = {"stats",  "builtin:doll", "--strategy", "precomputed-sah",
+                                     "--time", "1.5",          "--repeats",  "1",
+                                     "--json"};
+    args.insert(args.end(), options.begin(), options.end());
+    const CliRun run = run_cli(dir, args);
+    EXPECT_EQ(run.exit_code, 0) << run.err;
+    return nlohmann::json::parse(run.out);
+  };
+  BihConfig temporal;
+  temporal.temporal_sah_samples = 3;
+  const nlohmann::json with = run_stats({"--temporal-sah", "3"});
+  expect_describes(with, walk_tree_of("precomputed-sah", 1.5f, temporal));
+  EXPECT_NE(with.at("sah_cost"), run_stats({}).at("sah_cost"));
+  expect_user_error(run_cli(dir, {"stats", "builtin:doll", "--temporal-sah", "9"}),
+                    "--temporal-sah");
 }
 
 TEST(CliStats, AStrategyWithoutABihIsAnError) {

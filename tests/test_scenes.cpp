@@ -1,5 +1,6 @@
 #include "test_scenes.hpp"
 
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -85,6 +86,26 @@ Animation make_triangle_soup(std::size_t count, std::size_t keyframes, float mot
     if (k > 0)
       for (Vec3& p : moved) p += Vec3{unit(rng), unit(rng), unit(rng)} * motion;
     frames.push_back(moved);
+  }
+  return must(Animation::create(std::move(faces), std::move(frames)));
+}
+
+Animation make_flying_triangles(std::size_t count, std::size_t keyframes, float distance,
+                                std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
+  std::vector<Face> faces;
+  std::vector<std::vector<Vec3>> frames(keyframes);
+  for (std::size_t i = 0; i < count; ++i) {
+    Vec3 center{unit(rng), unit(rng), unit(rng)};
+    std::array<Vec3, 3> corners;
+    for (Vec3& c : corners) c = Vec3{unit(rng), unit(rng), unit(rng)} * 0.1f;
+    for (std::size_t k = 0; k < keyframes; ++k) {
+      for (const Vec3& c : corners) frames[k].push_back(center + c);
+      center += Vec3{unit(rng), unit(rng), unit(rng)} * distance;
+    }
+    const auto first = std::uint32_t(3 * i);
+    faces.push_back({first, first + 1, first + 2});
   }
   return must(Animation::create(std::move(faces), std::move(frames)));
 }

@@ -21,6 +21,12 @@ Animation make_sphere(int rings, int segments, float radius = 1.0f, std::size_t 
 Animation make_triangle_soup(std::size_t count, std::size_t keyframes, float motion,
                              std::uint32_t seed);
 
+/// `count` small rigid triangles in [-1,1]^3 that each fly by a random offset of up to
+/// `distance` along every axis from one keyframe to the next: large motion per keyframe, whose
+/// union boxes are streaks far larger than the triangles.
+Animation make_flying_triangles(std::size_t count, std::size_t keyframes, float distance,
+                                std::uint32_t seed);
+
 /// A mix of rays against `bounds`: from outside towards the box, starting inside it, aimed at
 /// vertices and edge midpoints of the given positions, and axis-parallel ones.
 std::vector<Ray> make_test_rays(const Animation& animation, float time, std::size_t count,

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <map>
 
+#include "bihrt/bih/temporal_sah.hpp"
 #include "bihrt/bih/traversal.hpp"
 #include "bihrt/render/renderer.hpp"
 #include "bihrt/strategies.hpp"
@@ -62,6 +63,15 @@ void add_strategy_options(CLI::App& command, StrategyOptions& options, bool with
       .add_option("--cut-min-size", options.bih.cuts.min_triangles,
                   "Only nodes of at least this many triangles get empty-space cuts")
       ->check(CLI::Range(1u, 1u << 20))
+      ->capture_default_str();
+  command
+      .add_option("--temporal-sah", options.bih.temporal_sah_samples,
+                  "precomputed-sah: choose each split by its cost averaged over this many times "
+                  "of the keyframe pair (the temporal SAH of Bittner & Meister 2015; 3: t = 0, "
+                  "0.5 and 1), its clip planes blended to each time as rays see them, instead of "
+                  "by the union of each triangle's boxes over the pair. Costs build "
+                  "time once, never hits. 0: the union boxes")
+      ->check(CLI::Range(0u, kMaxTemporalSahSamples))
       ->capture_default_str();
   const std::map<std::string, StillParts> still_parts = {{"auto", StillParts::kAuto},
                                                          {"together", StillParts::kTogether},

@@ -5,6 +5,7 @@
 #include <chrono>
 
 #include "bihrt/bih/batch_trace.hpp"
+#include "bihrt/bih/temporal_sah.hpp"
 #include "bihrt/bih/traversal_counts.hpp"
 #include "bihrt/bih/triangle_leaf.hpp"
 
@@ -133,6 +134,17 @@ std::size_t LazyStrategy::memory_bytes() const {
 
 // ---- precomputed -------------------------------------------------------------------------
 
+namespace {
+
+// The temporal SAH scores the planes that traversal blends; with union planes the union SAH
+// scores what rays see.
+bool uses_temporal_sah(const BihConfig& config) {
+  return config.heuristic == SplitHeuristic::kSah && config.keyframe_planes &&
+         config.temporal_sah_samples > 0;
+}
+
+}  // namespace
+
 PrecomputedStrategy::PrecomputedStrategy(const Animation& animation, const BihConfig& config)
     : animation_(animation),
       config_(config),
@@ -141,20 +153,26 @@ PrecomputedStrategy::PrecomputedStrategy(const Animation& animation, const BihCo
   assert(config.max_depth <= kMaxTraversalDepth && "make_strategy() refuses deeper trees");
   const auto start = std::chrono::steady_clock::now();
   std::vector<PrimRef> refs;
+  std::vector<EndBoxes> end_boxes;
   BihBuildScratch scratch;
   EmptySpaceCutScratch cut_scratch;
   for (std::uint32_t pair = 0; pair < trees_.size(); ++pair) {
-    make_union_prim_refs(animation.faces(), animation.pair_start(pair), animation.pair_end(pair),
-                         refs);
-    build_bih(refs, config_, trees_[pair], scratch);
+    const VertexBounds first = VertexBounds::exact(animation.pair_start(pair));
+    const VertexBounds second = VertexBounds::exact(animation.pair_end(pair));
+    make_union_prim_refs(animation.faces(), first, second, refs);
+    if (uses_temporal_sah(config_)) {
+      make_end_boxes(animation.faces(), first, second, end_boxes);
+      build_temporal_sah_bih(refs, end_boxes, config_, trees_[pair]);
+    } else {
+      build_bih(refs, config_, trees_[pair], scratch);
+    }
     add_empty_space_cuts(trees_[pair], refs, config_.cuts, cut_scratch);
     // The tree keeps only nodes and ids; shed the worst-case reserve of the node array.
     BihTree& tree = trees_[pair];
     tree.nodes.resize(tree.node_slots);
     tree.nodes.shrink_to_fit();
     if (config_.keyframe_planes) {
-      fit_keyframe_planes(tree, animation.faces(), animation.pair_start(pair),
-                          animation.pair_end(pair), second_planes_[pair]);
+      fit_keyframe_planes(tree, animation.faces(), first, second, second_planes_[pair]);
     } else {
       second_planes_[pair].resize(tree.node_slots);
       for (std::uint32_t i = 0; i < tree.node_slots; ++i)
@@ -246,7 +264,7 @@ std::optional<TreeStats> bih_tree_stats(const Strategy& strategy, float time) {
   }
   if (const auto* precomputed = dynamic_cast<const PrecomputedStrategy*>(&strategy)) {
     const KeyframeTime at = precomputed->locate(time);
-    return compute_tree_stats(precomputed->nodes_at(at), precomputed->tree(at.pair).bounds);
+    return compute_tree_stats(precomputed->nodes_at(at), precomputed->tree_at(at).bounds);
   }
   return std::nullopt;
 }

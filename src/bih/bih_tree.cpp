@@ -58,7 +58,8 @@ void build_bih(std::span<PrimRef> refs, const BihConfig& config, BihTree& tree,
   scratch.node_facts.resize(std::max<std::size_t>(scratch.node_facts.size(), 1));
   scratch.node_facts[0].height = NodeFacts::kUnknown;  // partitioned: nothing known
   std::atomic<std::uint32_t> node_slots{1};
-  tree.node_count = detail::PartitionBuild(refs, config, grid, tree, node_slots)
+  tree.node_count = detail::PartitionBuild(refs, detail::HeuristicSplitter{config, grid},
+                                           config.parallel_threshold, tree, node_slots)
                         .build(0, root_task(refs, tree.bounds));
   tree.node_slots = node_slots.load();
 }

@@ -14,8 +14,8 @@ struct KeyframeBoxes {
 
 class PlaneFitter {
  public:
-  PlaneFitter(BihTree& tree, std::span<const Face> faces, std::span<const Vec3> first,
-              std::span<const Vec3> second, std::vector<SecondKeyframePlanes>& second_planes)
+  PlaneFitter(BihTree& tree, std::span<const Face> faces, const VertexBounds& first,
+              const VertexBounds& second, std::vector<SecondKeyframePlanes>& second_planes)
       : tree_(tree), faces_(faces), first_(first), second_(second), second_planes_(second_planes) {}
 
   // The boxes of the subtree's triangles at both keyframes; sets its inner nodes' planes.
@@ -37,24 +37,22 @@ class PlaneFitter {
     for (std::uint32_t slot = leaf.first_prim(); slot < leaf.first_prim() + leaf.prim_count();
          ++slot) {
       const Face& face = faces_[tree_.prim_ids[slot]];
-      for (const std::uint32_t vertex : face) {
-        boxes.first.extend(first_[vertex]);
-        boxes.second.extend(second_[vertex]);
-      }
+      boxes.first.extend(first_.triangle_box(face));
+      boxes.second.extend(second_.triangle_box(face));
     }
     return boxes;
   }
 
   BihTree& tree_;
   std::span<const Face> faces_;
-  std::span<const Vec3> first_, second_;
+  VertexBounds first_, second_;
   std::vector<SecondKeyframePlanes>& second_planes_;
 };
 
 }  // namespace
 
-void fit_keyframe_planes(BihTree& tree, std::span<const Face> faces, std::span<const Vec3> first,
-                         std::span<const Vec3> second,
+void fit_keyframe_planes(BihTree& tree, std::span<const Face> faces, const VertexBounds& first,
+                         const VertexBounds& second,
                          std::vector<SecondKeyframePlanes>& second_planes) {
   second_planes.assign(tree.node_slots, {});
   if (tree.node_count == 0) return;

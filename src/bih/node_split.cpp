@@ -1,6 +1,7 @@
 #include "bihrt/bih/node_split.hpp"
 
 #include "bihrt/ray.hpp"
+#include "sah_binning.hpp"
 
 #include <algorithm>
 #include <array>
@@ -67,16 +68,9 @@ NodeSplit partition(std::span<PrimRef> refs, const NodeTask& task, int axis, Goe
   }
 }
 
-/// Bounds of the doubled centres of the task's refs.
-BBox center_bounds(std::span<const PrimRef> refs, const NodeTask& task) {
-  BBox centers;
-  for (std::uint32_t i = task.begin; i < task.end; ++i) centers.extend(refs[i].center2());
-  return centers;
-}
-
 /// Below the global grid's finest cell: halve the refs' centre bounds on their longest axis.
 NodeSplit split_within_cell(std::span<PrimRef> refs, const NodeTask& task) {
-  const BBox centers = center_bounds(refs, task);
+  const BBox centers = detail::center_bounds(refs, task);
   const int axis = largest_axis(centers.extent());
   const float plane = 0.5f * (centers.min[axis] + centers.max[axis]);
   // Coincident centres (duplicates) cannot be separated: the partition fails and so, a leaf.
@@ -93,37 +87,28 @@ NodeSplit split_global(std::span<PrimRef> refs, const NodeTask& task, const Glob
                    [mask](const PrimRef& r) { return (r.key & mask) == 0; });
 }
 
-/// Half the surface area of `region` cut to [lo, hi] along `axis` (0 if nothing is left).
-float clipped_area(BBox region, int axis, float lo, float hi) {
-  region.min[axis] = std::max(region.min[axis], lo);
-  region.max[axis] = std::min(region.max[axis], hi);
-  return region.half_area();
-}
-
 /// Binned SAH (Wald 2007) over the node's centre bounds. The cost of a child is what a BIH
 /// traversal pays for it: the node's region cut at that child's clip plane, times its triangle
 /// count, rather than the children's object boxes a BVH would use. Returns a leaf when no split
 /// beats intersecting every triangle.
 NodeSplit split_sah(std::span<PrimRef> refs, const NodeTask& task, const BihConfig& config) {
-  const std::uint32_t bins = std::clamp(config.sah_bins, 2u, 64u);
   struct Bin {
     float max_hi = -kInfinity;  ///< the left clip plane if this bin ends the left side
     float min_lo = kInfinity;   ///< the right clip plane if this bin starts the right side
     std::uint32_t count = 0;
   };
-  const BBox centers = center_bounds(refs, task);
+  const BBox centers = detail::center_bounds(refs, task);
   float best_cost = kInfinity;
-  int best_axis = -1;
+  detail::CentreBins best_bins;
   std::uint32_t best_bin = 0;
-  std::array<Bin, 64> bin;
-  std::array<float, 64> right_cost;
+  std::array<Bin, detail::kMaxSahBins> bin;
+  std::array<float, detail::kMaxSahBins> right_cost;
   for (int axis = 0; axis < 3; ++axis) {
-    const float lo = centers.min[axis], extent = centers.max[axis] - lo;
-    if (!(extent > 0.0f)) continue;
-    const float scale = float(bins) / extent;
-    std::fill_n(bin.begin(), bins, Bin{});
+    const detail::CentreBins bins = detail::centre_bins(centers, axis, config);
+    if (bins.count == 0) continue;
+    std::fill_n(bin.begin(), bins.count, Bin{});
     for (std::uint32_t i = task.begin; i < task.end; ++i) {
-      Bin& b = bin[std::min(bins - 1, std::uint32_t((refs[i].center2(axis) - lo) * scale))];
+      Bin& b = bin[bins.bin(refs[i])];
       b.max_hi = std::max(b.max_hi, refs[i].hi[axis]);
       b.min_lo = std::min(b.min_lo, refs[i].lo[axis]);
       ++b.count;
@@ -131,37 +116,44 @@ NodeSplit split_sah(std::span<PrimRef> refs, const NodeTask& task, const BihConf
     // Sweep from the right for every right side's cost, then from the left.
     float clip = kInfinity;
     std::uint32_t count = 0;
-    for (std::uint32_t b = bins - 1; b > 0; --b) {
+    for (std::uint32_t b = bins.count - 1; b > 0; --b) {
       clip = std::min(clip, bin[b].min_lo);
       count += bin[b].count;
-      right_cost[b] = clipped_area(task.region, axis, clip, kInfinity) * float(count);
+      right_cost[b] = detail::clipped_area(task.region, axis, clip, kInfinity) * float(count);
     }
     clip = -kInfinity;
     count = 0;
-    for (std::uint32_t b = 1; b < bins; ++b) {
+    for (std::uint32_t b = 1; b < bins.count; ++b) {
       clip = std::max(clip, bin[b - 1].max_hi);
       count += bin[b - 1].count;
       if (count == 0 || count == task.size()) continue;
       const float cost =
-          clipped_area(task.region, axis, -kInfinity, clip) * float(count) + right_cost[b];
-      if (cost < best_cost) best_cost = cost, best_axis = axis, best_bin = b;
+          detail::clipped_area(task.region, axis, -kInfinity, clip) * float(count) + right_cost[b];
+      if (cost < best_cost) best_cost = cost, best_bins = bins, best_bin = b;
     }
   }
-  if (best_axis < 0) return leaf();  // every centre coincides: no plane separates them
-  const float area = task.region.half_area();
-  const float split_cost =
-      config.sah_traversal_cost + (area > 0.0f ? best_cost / area : float(task.size()));
-  if (split_cost >= float(task.size()) && task.size() <= 4 * config.max_leaf_size) return leaf();
-  const int axis = best_axis;
-  const float lo = centers.min[axis];
-  const float scale = float(bins) / (centers.max[axis] - lo);
-  // Partition by the same bin function that scored the split, so both sides are non-empty.
-  return partition(refs, task, axis, [&](const PrimRef& r) {
-    return std::min(bins - 1, std::uint32_t((r.center2(axis) - lo) * scale)) < best_bin;
-  });
+  if (best_bins.count == 0) return leaf();  // every centre coincides: no plane separates them
+  if (detail::sah_keeps_leaf(best_cost, task.region.half_area(), task, config)) return leaf();
+  return detail::partition_at_bin(refs, task, best_bins, best_bin);
 }
 
 }  // namespace
+
+namespace detail {
+
+BBox center_bounds(std::span<const PrimRef> refs, const NodeTask& task) {
+  BBox centers;
+  for (std::uint32_t i = task.begin; i < task.end; ++i) centers.extend(refs[i].center2());
+  return centers;
+}
+
+NodeSplit partition_at_bin(std::span<PrimRef> refs, const NodeTask& task, const CentreBins& bins,
+                           std::uint32_t first_right) {
+  return partition(refs, task, bins.axis,
+                   [&](const PrimRef& r) { return bins.bin(r) < first_right; });
+}
+
+}  // namespace detail
 
 NodeTask root_task(std::span<const PrimRef> refs, const BBox& bounds) {
   NodeTask task;

@@ -11,11 +11,6 @@ namespace {
 
 constexpr std::size_t kGrain = 4096;
 
-BBox triangle_box(const Face& f, std::span<const Vec3> p) {
-  const PrimRef ref = triangle_ref(f, p, 0);
-  return {ref.lo, ref.hi};
-}
-
 PrimRef make_ref(const BBox& box, std::size_t prim) {
   return {box.min, static_cast<std::uint32_t>(prim), box.max};
 }
@@ -44,12 +39,12 @@ BBox pad_for_blending(BBox box) {
   return box;
 }
 
-void make_union_prim_refs(std::span<const Face> faces, std::span<const Vec3> start,
-                          std::span<const Vec3> end, std::vector<PrimRef>& out) {
+void make_union_prim_refs(std::span<const Face> faces, const VertexBounds& start,
+                          const VertexBounds& end, std::vector<PrimRef>& out) {
   out.resize(faces.size());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, faces.size(), kGrain), [&](const auto& r) {
     for (std::size_t i = r.begin(); i < r.end(); ++i) {
-      const BBox both = triangle_box(faces[i], start).extend(triangle_box(faces[i], end));
+      const BBox both = start.triangle_box(faces[i]).extend(end.triangle_box(faces[i]));
       out[i] = make_ref(pad_for_blending(both), i);
     }
   });

@@ -69,7 +69,8 @@ class SortedBuild {
         config_(config),
         grid_(grid),
         tree_(tree),
-        within_cell_(cell_refs, config, grid, tree, node_slots_) {}
+        within_cell_(cell_refs, HeuristicSplitter{config, grid}, config.parallel_threshold, tree,
+                     node_slots_) {}
 
   /// Builds the whole tree (readied by start_tree), setting its node count and slot extent.
   void run() {
@@ -189,7 +190,7 @@ class SortedBuild {
   const GlobalGrid& grid_;
   BihTree& tree_;
   std::atomic<std::uint32_t> node_slots_{1};
-  PartitionBuild within_cell_;
+  PartitionBuild<HeuristicSplitter> within_cell_;
 };
 
 /// The global heuristic's tree from scratch.items (keyed_index() items, unsorted), over the

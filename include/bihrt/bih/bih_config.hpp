@@ -55,6 +55,10 @@ struct BihConfig {
   /// Precomputed trees only: store each clip plane at both keyframes of the pair and blend the
   /// two to the ray's time (keyframe_planes.hpp); off, the planes bound the union of both.
   bool keyframe_planes = true;
+  /// Precomputed SAH trees with keyframe planes only: score each split by its cost summed over
+  /// this many times of the pair, the planes blended to each (the temporal SAH,
+  /// temporal_sah.hpp; at most kMaxTemporalSahSamples); 0 scores the union boxes' planes.
+  std::uint32_t temporal_sah_samples = 0;
   StillParts still_parts = StillParts::kAuto;
 };
 

@@ -142,9 +142,10 @@ class PrecomputedStrategy final : public Strategy {
   double setup_ms() const override { return setup_ms_; }
   std::size_t memory_bytes() const override;
 
-  const BihTree& tree(std::uint32_t pair) const { return trees_[pair]; }
+  /// The tree that serves rays at `at`.
+  const BihTree& tree_at(const KeyframeTime& at) const { return trees_[at.pair]; }
   KeyframeTime locate(float time) const { return animation_.locate(time); }
-  /// The pair's tree as traversal sees it at local time at.t: planes blended to that time.
+  /// The tree of `at` as traversal sees it at that time: planes blended to it.
   BlendedPlaneNodes nodes_at(const KeyframeTime& at) const {
     return {trees_[at.pair], second_planes_[at.pair], at.t};
   }

@@ -19,6 +19,7 @@
 #include "bihrt/animation.hpp"
 #include "bihrt/bih/bih_node.hpp"
 #include "bihrt/bih/bih_tree.hpp"
+#include "bihrt/bih/vertex_bounds.hpp"
 
 namespace bihrt {
 
@@ -28,10 +29,11 @@ struct SecondKeyframePlanes {
 };
 
 /// Refits the planes of `tree` (a tree over the pair's triangles, cuts included) to the
-/// triangles' bounds at each keyframe: the nodes' own planes to `first`, and `second_planes`
-/// (indexed as the nodes, resized) to `second`. Cuts keep their infinite side.
-void fit_keyframe_planes(BihTree& tree, std::span<const Face> faces, std::span<const Vec3> first,
-                         std::span<const Vec3> second,
+/// triangles' bounds at each end of its interval (the pair's keyframes, or a sub-interval's
+/// ends, sub_intervals.hpp): the nodes' own planes to `first`, and `second_planes` (indexed as
+/// the nodes, resized) to `second`. Cuts keep their infinite side.
+void fit_keyframe_planes(BihTree& tree, std::span<const Face> faces, const VertexBounds& first,
+                         const VertexBounds& second,
                          std::vector<SecondKeyframePlanes>& second_planes);
 
 namespace detail {

@@ -2,7 +2,7 @@
 //
 // Builders never see a mesh: they partition an array of these in place. The eager and lazy
 // strategies fill it from the blended triangles of a frame, the precomputed strategy from the
-// union of each triangle's boxes in the two keyframes of a pair.
+// union of each triangle's boxes at the two ends of a pair tree's interval.
 #pragma once
 
 #include <cstdint>
@@ -11,6 +11,7 @@
 
 #include "bihrt/animation.hpp"
 #include "bihrt/bbox.hpp"
+#include "bihrt/bih/vertex_bounds.hpp"
 
 namespace bihrt {
 
@@ -39,9 +40,10 @@ inline PrimRef triangle_ref(const Face& f, std::span<const Vec3> positions, std:
 void make_prim_refs(std::span<const Face> faces, std::span<const Vec3> positions,
                     std::vector<PrimRef>& out);
 
-/// Refs of the union of each triangle's boxes over keyframes `start` and `end`, padded so that
-/// the triangle blended to any t in [0, 1], rounding included, lies inside.
-void make_union_prim_refs(std::span<const Face> faces, std::span<const Vec3> start,
-                          std::span<const Vec3> end, std::vector<PrimRef>& out);
+/// Refs of the union of each triangle's boxes at the two ends of a pair tree's interval (two
+/// keyframes, or a sub-interval's ends), padded so that the triangle blended to any time
+/// between, rounding included, lies inside.
+void make_union_prim_refs(std::span<const Face> faces, const VertexBounds& start,
+                          const VertexBounds& end, std::vector<PrimRef>& out);
 
 }  // namespace bihrt
