@@ -4,6 +4,7 @@
 
 #include "bihrt/auto_strategy.hpp"
 #include "bihrt/bih/bih_strategies.hpp"
+#include "bihrt/bih/sub_intervals.hpp"
 #include "bihrt/bih/temporal_sah.hpp"
 #include "bihrt/bih/traversal.hpp"
 #include "bihrt/brute_force.hpp"
@@ -82,6 +83,9 @@ Result<std::unique_ptr<Strategy>> make_strategy(std::string_view name, const Ani
   if (config.temporal_sah_samples > kMaxTemporalSahSamples)
     return Error{"temporal SAH over " + std::to_string(config.temporal_sah_samples) +
                  " times: at most " + std::to_string(kMaxTemporalSahSamples)};
+  if (config.sub_intervals != kAutoSubIntervals && !valid_sub_interval_count(config.sub_intervals))
+    return Error{std::to_string(config.sub_intervals) +
+                 " sub-intervals per keyframe pair: 1, 2, 4 or 8, or auto"};
   // The reference stays a plain loop over the whole mesh.
   if (name == "brute-force" || config.still_parts == StillParts::kTogether)
     return make_whole_strategy(name, animation, config);

@@ -1,31 +1,59 @@
-// Better keyframe-pair trees: the temporal SAH (temporal_sah.hpp) gives the hits of brute force
-// at every time of a pair, and a cheaper tree over the pair's times where the motion is large.
+// Better keyframe-pair trees: the temporal SAH (temporal_sah.hpp) and sub-interval trees
+// (sub_intervals.hpp) give the hits of brute force at every time of a pair, sub-interval ends
+// included, and cheaper trees over the pair's times where the motion is large.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "bihrt/bih/bih_strategies.hpp"
+#include "bihrt/bih/sub_intervals.hpp"
 #include "bihrt/brute_force.hpp"
+#include "bihrt/strategies.hpp"
 #include "strategy_checks.hpp"
 #include "test_scenes.hpp"
 
 namespace bihrt {
 namespace {
 
-BihConfig sah_config(std::uint32_t temporal_sah_samples) {
+BihConfig sah_config(std::uint32_t temporal_sah_samples, std::uint32_t sub_intervals = 1) {
   BihConfig config;
   config.heuristic = SplitHeuristic::kSah;
   config.temporal_sah_samples = temporal_sah_samples;
+  config.sub_intervals = sub_intervals;
   return config;
+}
+
+BihConfig global_config(std::uint32_t sub_intervals) {
+  BihConfig config;
+  config.sub_intervals = sub_intervals;
+  return config;
+}
+
+/// `animation` with keyframe k moved by `offset` for even k and by -`offset` for odd k: every
+/// triangle crosses the origin from far away in each pair, so that its coordinates near the
+/// middle of the pair are far smaller than the rounding of its blend.
+Animation swinging_by(const Animation& animation, Vec3 offset) {
+  std::vector<std::vector<Vec3>> frames;
+  for (std::size_t k = 0; k < animation.keyframe_count(); ++k) {
+    frames.emplace_back(animation.keyframe(k).begin(), animation.keyframe(k).end());
+    for (Vec3& p : frames.back()) p += k % 2 == 0 ? offset : -offset;
+  }
+  auto moved = Animation::create(
+      std::vector<Face>(animation.faces().begin(), animation.faces().end()), std::move(frames));
+  EXPECT_TRUE(moved);
+  return std::move(moved).value();
 }
 
 /// Rays that each carry their own time: `times` (global), one ray of make_test_rays per time.
 std::vector<Ray> rays_at_own_times(const Animation& animation, const std::vector<float>& times) {
   std::vector<Ray> rays;
   for (std::size_t i = 0; i < times.size(); ++i) {
-    Ray ray = test::make_test_rays(animation, times[i], 1, std::uint32_t(7 + i)).front();
+    // Each kind of test ray in turn: some aimed exactly at a vertex or edge at the ray's time.
+    Ray ray = test::make_test_rays(animation, times[i], 5, std::uint32_t(7 + i))[i % 5];
     ray.time = times[i];
     rays.push_back(ray);
   }
@@ -60,6 +88,10 @@ void expect_own_time_rays_match_brute_force(const Animation& animation, const Bi
   std::string first;
   EXPECT_EQ(test::count_differences_from(trees, want, rays, first), 0u) << first;
 }
+
+/// Local times over one pair, every sub-interval end of up to 8 included.
+const std::vector<float> kEighths = {0.0f,   0.125f, 0.25f,  0.375f, 0.5f,
+                                     0.625f, 0.75f,  0.875f, 1.0f};
 
 /// The SAH cost of the pair tree at each of `times`, averaged: what a ray at a random time of
 /// the pair pays on average.
@@ -106,6 +138,124 @@ TEST(TemporalSah, ChangesNothingWithoutSamplesOrWithUnionPlanes) {
   const PrecomputedStrategy a(flying, union_planes), b(flying, union_sah);
   EXPECT_EQ(a.tree_at({0, 0.5f}).prim_ids, b.tree_at({0, 0.5f}).prim_ids);
   EXPECT_NE(on.tree_at({0, 0.5f}).prim_ids, off.tree_at({0, 0.5f}).prim_ids);
+}
+
+TEST(SubIntervals, TreesMatchBruteForceAtEveryTimeAndAtEverySubIntervalEnd) {
+  const Animation soup = test::make_triangle_soup(2000, 3, 0.3f, 13);
+  const Animation flying = test::make_flying_triangles(2000, 3, 1.5f, 6);
+  const Animation swinging = swinging_by(flying, {3000.0f, -700.0f, 120.0f});
+  for (const std::uint32_t count : {2u, 4u, 8u, kAutoSubIntervals}) {
+    SCOPED_TRACE(count);
+    expect_own_time_rays_match_brute_force(soup, global_config(count), 3000, 0.1);
+    expect_own_time_rays_match_brute_force(soup, sah_config(0, count), 3000, 0.1);
+    for (const Animation* animation : {&flying, &swinging}) {
+      expect_own_time_rays_match_brute_force(*animation, global_config(count), 3000, 0.03);
+      expect_own_time_rays_match_brute_force(*animation, sah_config(0, count), 3000, 0.03);
+      expect_own_time_rays_match_brute_force(*animation, sah_config(3, count), 3000, 0.03);
+    }
+  }
+  // Every tree strategy, each prepared at a frame time (auto and its pair trees included).
+  test::expect_tree_strategies_match_reference(flying, {0.0f, 0.25f, 0.6f, 1.0f, 1.875f}, 2000,
+                                               0.05f, global_config(4));
+}
+
+/// Vertices of the triangles under node `index` (positions: the mesh at the nodes' time) that
+/// lie outside `region`, the root box cut by the blended planes above the node.
+std::size_t vertices_outside(const BlendedPlaneNodes& nodes, std::span<const Face> faces,
+                             std::span<const Vec3> positions, std::uint32_t index,
+                             const BBox& region) {
+  const BihNode node = nodes.node(index);
+  if (node.is_leaf()) {
+    std::size_t outside = 0;
+    for (std::uint32_t slot = node.first_prim(); slot < node.first_prim() + node.prim_count();
+         ++slot)
+      for (const std::uint32_t v : faces[nodes.tree.prim_ids[slot]])
+        outside += !region.contains(positions[v]);
+    return outside;
+  }
+  BBox left = region, right = region;
+  left.max[node.axis()] = std::min(left.max[node.axis()], node.clip_left());
+  right.min[node.axis()] = std::max(right.min[node.axis()], node.clip_right());
+  std::size_t outside = 0;
+  if (!node.is_cut() || node.kept_child() == node.left_child())
+    outside += vertices_outside(nodes, faces, positions, node.left_child(), left);
+  if (!node.is_cut() || node.kept_child() == node.right_child())
+    outside += vertices_outside(nodes, faces, positions, node.right_child(), right);
+  return outside;
+}
+
+TEST(SubIntervals, BlendedPlanesBoundTheTracedVerticesAtEveryTime) {
+  // What exactness rests on, checked directly: at any time, every vertex as a leaf blends it
+  // lies inside the box and the planes, blended to that time, of every node above it. The
+  // triangles swing through the origin from 3000 away, where a blend's rounding is far larger
+  // than the coordinates of the sub-interval ends near the middle of the pair.
+  const Animation swinging =
+      swinging_by(test::make_flying_triangles(1500, 2, 1.5f, 8), {3000.0f, -700.0f, 120.0f});
+  std::vector<float> times;
+  for (int i = 0; i <= 64; ++i) {
+    const float t = float(i) / 64.0f;
+    for (const float near : {std::nextafter(t, -1.0f), t, std::nextafter(t, 2.0f)})
+      if (near >= 0.0f && near <= 1.0f) times.push_back(near);
+  }
+  std::vector<Vec3> positions(swinging.vertex_count());
+  for (const std::uint32_t count : {1u, 2u, 4u, 8u})
+    for (const BihConfig& config : {global_config(count), sah_config(3, count)}) {
+      const PrecomputedStrategy trees(swinging, config);
+      std::size_t outside = 0;
+      for (const float t : times) {
+        swinging.blend_positions(t, positions);
+        const BlendedPlaneNodes nodes = trees.nodes_at({0, t});
+        outside += vertices_outside(nodes, swinging.faces(), positions, 0, nodes.tree.bounds);
+      }
+      EXPECT_EQ(outside, 0u) << count << " sub-intervals";
+    }
+}
+
+TEST(SubIntervals, LowerTheCostWhereTrianglesMoveFar) {
+  const Animation flying = test::make_flying_triangles(4000, 2, 2.0f, 9);
+  double previous = time_averaged_sah_cost(PrecomputedStrategy(flying, sah_config(0)), kEighths);
+  for (const std::uint32_t count : {2u, 4u, 8u}) {
+    const double cost =
+        time_averaged_sah_cost(PrecomputedStrategy(flying, sah_config(0, count)), kEighths);
+    EXPECT_LT(cost, 0.9 * previous) << count << " sub-intervals";
+    previous = cost;
+  }
+}
+
+TEST(SubIntervals, TheAreaRatioMeasuresTheMotion) {
+  const Animation still = test::make_triangle_soup(500, 2, 0.0f, 3);
+  const Animation flying = test::make_flying_triangles(500, 2, 2.0f, 3);
+  EXPECT_DOUBLE_EQ(union_area_ratio(still.faces(), still.keyframe(0), still.keyframe(1), 1), 1.0);
+  EXPECT_EQ(choose_sub_intervals(still.faces(), still.keyframe(0), still.keyframe(1)), 1u);
+  double previous = 1e30;
+  for (const std::uint32_t count : {1u, 2u, 4u, 8u}) {
+    const double ratio =
+        union_area_ratio(flying.faces(), flying.keyframe(0), flying.keyframe(1), count);
+    EXPECT_GT(ratio, 1.0);
+    EXPECT_LT(ratio, previous);
+    previous = ratio;
+  }
+  // The fewest sub-intervals whose ratio is small enough, on motion that needs some.
+  const Animation slower = test::make_flying_triangles(500, 2, 0.3f, 3);
+  const auto ratio = [&](std::uint32_t count) {
+    return union_area_ratio(slower.faces(), slower.keyframe(0), slower.keyframe(1), count);
+  };
+  const std::uint32_t chosen =
+      choose_sub_intervals(slower.faces(), slower.keyframe(0), slower.keyframe(1));
+  EXPECT_GT(chosen, 1u);
+  EXPECT_GT(ratio(chosen / 2), kMaxUnionAreaRatio);
+  EXPECT_TRUE(chosen == kMaxSubIntervals || ratio(chosen) <= kMaxUnionAreaRatio) << chosen;
+  // Auto builds that many trees for the pair.
+  EXPECT_EQ(PrecomputedStrategy(slower, global_config(kAutoSubIntervals)).sub_intervals(0), chosen);
+}
+
+TEST(SubIntervals, OtherCountsAreRefused) {
+  const Animation soup = test::make_triangle_soup(50, 2, 0.1f, 3);
+  for (const std::uint32_t count : {3u, 6u, 16u}) {
+    const auto made = make_strategy("precomputed", soup, global_config(count));
+    ASSERT_FALSE(made);
+    EXPECT_NE(made.error().message.find("sub-intervals"), std::string::npos);
+  }
 }
 
 }  // namespace

@@ -342,7 +342,7 @@ WalkedTree walk_tree_of(const std::string& name, float time, const BihConfig& co
   (*made)->prepare(time);
   const Strategy& serving = serving_strategy(**made);
   WalkedTree walked;
-  BBox bounds;
+  BBox bounds, cost_bounds;  // the root box, and the box whose rays the cost is given for
   if (const auto* eager = dynamic_cast<const EagerStrategy*>(&serving)) {
     bounds = eager->tree().bounds;
     walk(eager->tree(), 0, bounds, 0, walked);
@@ -355,10 +355,13 @@ WalkedTree walk_tree_of(const std::string& name, float time, const BihConfig& co
     const KeyframeTime at = precomputed->locate(time);
     bounds = precomputed->tree_at(at).bounds;
     walk(precomputed->nodes_at(at), 0, bounds, 0, walked);
+    // A sub-interval's tree is costed per ray hitting the box of all of its pair's trees.
+    cost_bounds = precomputed->pair_bounds(at.pair);
   } else {
     ADD_FAILURE() << name << " serves no BIH";
   }
-  const Vec3 e = bounds.max - bounds.min;
+  if (cost_bounds.is_empty()) cost_bounds = bounds;
+  const Vec3 e = cost_bounds.max - cost_bounds.min;
   walked.weighted_cost /= double(e.x) * e.y + double(e.y) * e.z + double(e.z) * e.x;
   return walked;
 }
@@ -486,9 +489,23 @@ TEST(CliStats, PairTreeOptionsReachTheTrees) {
   temporal.temporal_sah_samples = 3;
   const nlohmann::json with = run_stats({"--temporal-sah", "3"});
   expect_describes(with, walk_tree_of("precomputed-sah", 1.5f, temporal));
-  EXPECT_NE(with.at("sah_cost"), run_stats({}).at("sah_cost"));
+  const nlohmann::json without = run_stats({});
+  EXPECT_NE(with.at("sah_cost"), without.at("sah_cost"));
+  EXPECT_EQ(without.at("pair_trees"), 1);
   expect_user_error(run_cli(dir, {"stats", "builtin:doll", "--temporal-sah", "9"}),
                     "--temporal-sah");
+  // Four trees over the pair, each over a quarter of it: the one of T, costed per ray that
+  // hits the pair's box, is cheaper than the one tree over the whole pair.
+  BihConfig quarters;
+  quarters.sub_intervals = 4;
+  const nlohmann::json four = run_stats({"--sub-intervals", "4"});
+  expect_describes(four, walk_tree_of("precomputed-sah", 1.5f, quarters));
+  EXPECT_EQ(four.at("pair_trees"), 4);
+  EXPECT_LT(four.at("sah_cost").get<double>(), without.at("sah_cost").get<double>());
+  EXPECT_GT(four.at("memory_bytes").get<double>(), 3.0 * without.at("memory_bytes").get<double>());
+  EXPECT_GE(run_stats({"--sub-intervals", "auto"}).at("pair_trees").get<int>(), 1);
+  expect_user_error(run_cli(dir, {"stats", "builtin:doll", "--sub-intervals", "3"}),
+                    "--sub-intervals");
 }
 
 TEST(CliStats, AStrategyWithoutABihIsAnError) {

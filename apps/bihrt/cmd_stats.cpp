@@ -68,6 +68,9 @@ void run_stats(const StatsOptions& options) {
   if (!tree) throw UserError("strategy '" + options.strategy.strategy + "' has no BIH to describe");
   const KeyframeTime at = animation.locate(options.time);
   const bool lazy = options.strategy.strategy == "lazy";
+  // Trees over the pair of T: one, or one per sub-interval.
+  const auto* precomputed = dynamic_cast<const PrecomputedStrategy*>(&described);
+  const std::uint32_t pair_trees = precomputed ? precomputed->sub_intervals(at.pair) : 0;
 
   if (options.json) {
     const nlohmann::json out = {
@@ -80,6 +83,7 @@ void run_stats(const StatsOptions& options) {
         {"triangles", animation.triangle_count()},
         {"prepare_ms", prepare_ms},
         {"setup_ms", strategy->setup_ms()},
+        {"pair_trees", pair_trees},
         {"lazy_full_expansion_ms", lazy ? expand_ms : 0.0},
         {"nodes", tree->nodes},
         {"leaves", tree->leaves},
@@ -105,8 +109,13 @@ void run_stats(const StatsOptions& options) {
   std::printf("time         T = %g (keyframe pair %u, local t = %g)\n", double(options.time),
               at.pair, double(at.t));
   if (strategy->setup_ms() > 0.0)
-    std::printf("setup        %.2f ms once, for all %zu keyframe-pair trees\n",
+    std::printf("setup        %.2f ms once, for all %zu keyframe pairs' trees\n",
                 strategy->setup_ms(), animation.pair_count());
+  if (pair_trees > 1)
+    std::printf(
+        "sub-intervals %u trees serve this pair; the SAH cost is per ray hitting the box "
+        "of all %u\n",
+        pair_trees, pair_trees);
   std::printf("prepare      %.3f ms per frame (median of %d)%s\n", prepare_ms, options.repeats,
               lazy ? ", before any ray: nodes are built as rays reach them" : "");
   if (lazy) std::printf("expand all   %.3f ms to build every node of this frame\n", expand_ms);

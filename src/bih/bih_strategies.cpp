@@ -3,8 +3,10 @@
 #include <bit>
 #include <cassert>
 #include <chrono>
+#include <utility>
 
 #include "bihrt/bih/batch_trace.hpp"
+#include "bihrt/bih/sub_intervals.hpp"
 #include "bihrt/bih/temporal_sah.hpp"
 #include "bihrt/bih/traversal_counts.hpp"
 #include "bihrt/bih/triangle_leaf.hpp"
@@ -145,57 +147,93 @@ bool uses_temporal_sah(const BihConfig& config) {
 
 }  // namespace
 
-PrecomputedStrategy::PrecomputedStrategy(const Animation& animation, const BihConfig& config)
-    : animation_(animation),
-      config_(config),
-      trees_(animation.pair_count()),
-      second_planes_(animation.pair_count()) {
-  assert(config.max_depth <= kMaxTraversalDepth && "make_strategy() refuses deeper trees");
-  const auto start = std::chrono::steady_clock::now();
+/// What building one pair tree after another reuses.
+struct PrecomputedStrategy::BuildScratch {
   std::vector<PrimRef> refs;
   std::vector<EndBoxes> end_boxes;
-  BihBuildScratch scratch;
-  EmptySpaceCutScratch cut_scratch;
-  for (std::uint32_t pair = 0; pair < trees_.size(); ++pair) {
-    const VertexBounds first = VertexBounds::exact(animation.pair_start(pair));
-    const VertexBounds second = VertexBounds::exact(animation.pair_end(pair));
-    make_union_prim_refs(animation.faces(), first, second, refs);
-    if (uses_temporal_sah(config_)) {
-      make_end_boxes(animation.faces(), first, second, end_boxes);
-      build_temporal_sah_bih(refs, end_boxes, config_, trees_[pair]);
-    } else {
-      build_bih(refs, config_, trees_[pair], scratch);
+  BihBuildScratch build;
+  EmptySpaceCutScratch cuts;
+};
+
+PrecomputedStrategy::PrecomputedStrategy(const Animation& animation, const BihConfig& config)
+    : animation_(animation), config_(config) {
+  assert(config.max_depth <= kMaxTraversalDepth && "make_strategy() refuses deeper trees");
+  assert((config.sub_intervals == kAutoSubIntervals ||
+          valid_sub_interval_count(config.sub_intervals)) &&
+         "make_strategy() refuses other counts");
+  const auto start_time = std::chrono::steady_clock::now();
+  BuildScratch scratch;
+  SubIntervalEnd first, second;
+  const std::span<const Face> faces = animation.faces();
+  for (std::uint32_t pair = 0; pair < animation.pair_count(); ++pair) {
+    const std::span<const Vec3> start = animation.pair_start(pair), end = animation.pair_end(pair);
+    const std::uint32_t count = config.sub_intervals == kAutoSubIntervals
+                                    ? choose_sub_intervals(faces, start, end)
+                                    : config.sub_intervals;
+    first_tree_.push_back(static_cast<std::uint32_t>(trees_.size()));
+    sub_intervals_.push_back(count);
+    if (count == 1) {
+      build_tree(VertexBounds::exact(start), VertexBounds::exact(end), scratch);
+      continue;
     }
-    add_empty_space_cuts(trees_[pair], refs, config_.cuts, cut_scratch);
-    // The tree keeps only nodes and ids; shed the worst-case reserve of the node array.
-    BihTree& tree = trees_[pair];
-    tree.nodes.resize(tree.node_slots);
-    tree.nodes.shrink_to_fit();
-    if (config_.keyframe_planes) {
-      fit_keyframe_planes(tree, animation.faces(), first, second, second_planes_[pair]);
-    } else {
-      second_planes_[pair].resize(tree.node_slots);
-      for (std::uint32_t i = 0; i < tree.node_slots; ++i)
-        second_planes_[pair][i] = {tree.nodes[i].clip_left(), tree.nodes[i].clip_right()};
+    sub_interval_end(start, end, 0.0f, first);
+    for (std::uint32_t sub = 0; sub < count; ++sub) {
+      sub_interval_end(start, end, float(sub + 1) / float(count), second);
+      build_tree(first.bounds(), second.bounds(), scratch);
+      std::swap(first, second);
     }
   }
   setup_ms_ =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_time)
+          .count();
+}
+
+void PrecomputedStrategy::build_tree(const VertexBounds& first, const VertexBounds& second,
+                                     BuildScratch& scratch) {
+  const std::span<const Face> faces = animation_.faces();
+  BihTree& tree = trees_.emplace_back();
+  std::vector<SecondKeyframePlanes>& second_planes = second_planes_.emplace_back();
+  make_union_prim_refs(faces, first, second, scratch.refs);
+  if (uses_temporal_sah(config_)) {
+    make_end_boxes(faces, first, second, scratch.end_boxes);
+    build_temporal_sah_bih(scratch.refs, scratch.end_boxes, config_, tree);
+  } else {
+    build_bih(scratch.refs, config_, tree, scratch.build);
+  }
+  add_empty_space_cuts(tree, scratch.refs, config_.cuts, scratch.cuts);
+  // The tree keeps only nodes and ids; shed the worst-case reserve of the node array.
+  tree.nodes.resize(tree.node_slots);
+  tree.nodes.shrink_to_fit();
+  if (config_.keyframe_planes) {
+    fit_keyframe_planes(tree, faces, first, second, second_planes);
+  } else {
+    second_planes.resize(tree.node_slots);
+    for (std::uint32_t i = 0; i < tree.node_slots; ++i)
+      second_planes[i] = {tree.nodes[i].clip_left(), tree.nodes[i].clip_right()};
+  }
+}
+
+BBox PrecomputedStrategy::pair_bounds(std::uint32_t pair) const {
+  BBox box;
+  for (std::uint32_t sub = 0; sub < sub_intervals_[pair]; ++sub)
+    box.extend(trees_[first_tree_[pair] + sub].bounds);
+  return box;
 }
 
 BlendedTriangles PrecomputedStrategy::triangles_at(const KeyframeTime& at) const {
-  return {trees_[at.pair].prim_ids, animation_.faces(), animation_.pair_start(at.pair),
+  // Blended between the pair's keyframes at the ray's own time, whichever tree serves it.
+  return {tree_at(at).prim_ids, animation_.faces(), animation_.pair_start(at.pair),
           animation_.pair_end(at.pair), at.t};
 }
 
 Hit PrecomputedStrategy::intersect(const Ray& ray) const {
   const KeyframeTime at = time_of(ray);
-  return intersect_triangles(nodes_at(at), trees_[at.pair].bounds, triangles_at(at), ray);
+  return intersect_triangles(nodes_at(at), tree_at(at).bounds, triangles_at(at), ray);
 }
 
 bool PrecomputedStrategy::occluded(const Ray& ray) const {
   const KeyframeTime at = time_of(ray);
-  return occluded_triangles(nodes_at(at), trees_[at.pair].bounds, triangles_at(at), ray);
+  return occluded_triangles(nodes_at(at), tree_at(at).bounds, triangles_at(at), ray);
 }
 
 template <class TraceRun>
@@ -220,7 +258,7 @@ void PrecomputedStrategy::for_each_time_run(std::span<const Ray> rays, TraceRun&
 
 void PrecomputedStrategy::intersect_batch(std::span<const Ray> rays, std::span<Hit> hits) const {
   for_each_time_run(rays, [&](std::size_t first, std::size_t count, const KeyframeTime& at) {
-    intersect_triangles_batch(nodes_at(at), trees_[at.pair].bounds, triangles_at(at),
+    intersect_triangles_batch(nodes_at(at), tree_at(at).bounds, triangles_at(at),
                               rays.subspan(first, count), hits.subspan(first, count));
   });
 }
@@ -228,7 +266,7 @@ void PrecomputedStrategy::intersect_batch(std::span<const Ray> rays, std::span<H
 void PrecomputedStrategy::occluded_batch(std::span<const Ray> rays,
                                          std::span<std::uint8_t> occluded) const {
   for_each_time_run(rays, [&](std::size_t first, std::size_t count, const KeyframeTime& at) {
-    occluded_triangles_batch(nodes_at(at), trees_[at.pair].bounds, triangles_at(at),
+    occluded_triangles_batch(nodes_at(at), tree_at(at).bounds, triangles_at(at),
                              rays.subspan(first, count), occluded.subspan(first, count));
   });
 }
@@ -237,13 +275,13 @@ TraversalCounts PrecomputedStrategy::count_traversal(std::span<const Ray> rays) 
   TraversalCounts counts;
   for (const Ray& ray : rays) {
     const KeyframeTime at = time_of(ray);
-    count_ray(nodes_at(at), trees_[at.pair].bounds, triangles_at(at), ray, counts);
+    count_ray(nodes_at(at), tree_at(at).bounds, triangles_at(at), ray, counts);
   }
   return counts;
 }
 
 FrameCounters PrecomputedStrategy::frame_counters() const {
-  return {0, trees_[prepared_.pair].node_count, 0, animation_.triangle_count()};
+  return {0, tree_at(prepared_).node_count, 0, animation_.triangle_count()};
 }
 
 std::size_t PrecomputedStrategy::memory_bytes() const {
@@ -264,7 +302,13 @@ std::optional<TreeStats> bih_tree_stats(const Strategy& strategy, float time) {
   }
   if (const auto* precomputed = dynamic_cast<const PrecomputedStrategy*>(&strategy)) {
     const KeyframeTime at = precomputed->locate(time);
-    return compute_tree_stats(precomputed->nodes_at(at), precomputed->tree_at(at).bounds);
+    const BBox& bounds = precomputed->tree_at(at).bounds;
+    TreeStats stats = compute_tree_stats(precomputed->nodes_at(at), bounds);
+    // Of the rays that hit the pair's box, those that hit the sub-interval's.
+    if (precomputed->sub_intervals(at.pair) > 1)
+      stats.sah_cost *= double(bounds.half_area()) /
+                        std::max(double(precomputed->pair_bounds(at.pair).half_area()), 1e-30);
+    return stats;
   }
   return std::nullopt;
 }

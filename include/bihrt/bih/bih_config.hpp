@@ -36,6 +36,9 @@ enum class StillParts : std::uint8_t {
   kApart,     ///< whenever some triangles are still and some move
 };
 
+/// BihConfig::sub_intervals: chosen per keyframe pair (choose_sub_intervals()).
+inline constexpr std::uint32_t kAutoSubIntervals = 0;
+
 struct BihConfig {
   /// A node with at most this many triangles becomes a leaf.
   std::uint32_t max_leaf_size = 4;
@@ -59,6 +62,10 @@ struct BihConfig {
   /// this many times of the pair, the planes blended to each (the temporal SAH,
   /// temporal_sah.hpp; at most kMaxTemporalSahSamples); 0 scores the union boxes' planes.
   std::uint32_t temporal_sah_samples = 0;
+  /// Precomputed trees only: trees per keyframe pair, each over an equal sub-interval of it
+  /// (sub_intervals.hpp): 1, 2, 4 or 8, or kAutoSubIntervals to choose per pair from how much
+  /// larger the triangles' boxes over the pair are than their boxes at each time.
+  std::uint32_t sub_intervals = 1;
   StillParts still_parts = StillParts::kAuto;
 };
 

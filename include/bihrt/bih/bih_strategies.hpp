@@ -6,12 +6,15 @@
 // - PrecomputedStrategy: once, build one BIH per keyframe pair over the union of each
 //   triangle's boxes in both keyframes; at a leaf, blend the triangle to the ray's local time
 //   and intersect it. One tree serves every t in [0, 1] of its pair, so rays may carry their
-//   own time (motion blur) at no extra cost.
+//   own time (motion blur) at no extra cost. Optionally, splits chosen by the temporal SAH
+//   (temporal_sah.hpp), and several trees per pair, each over a sub-interval of it
+//   (sub_intervals.hpp).
 //
 // Eager's, refit's and the precomputed trees get empty-space cuts (empty_space_cuts.hpp) after
 // every build or refit; the lazy tree, built node by node as rays arrive, has none.
 #pragma once
 
+#include <algorithm>
 #include <optional>
 #include <string_view>
 #include <vector>
@@ -26,6 +29,7 @@
 #include "bihrt/bih/prim_ref.hpp"
 #include "bihrt/bih/tree_stats.hpp"
 #include "bihrt/bih/triangle_leaf.hpp"
+#include "bihrt/bih/vertex_bounds.hpp"
 #include "bihrt/strategy.hpp"
 
 namespace bihrt {
@@ -142,15 +146,35 @@ class PrecomputedStrategy final : public Strategy {
   double setup_ms() const override { return setup_ms_; }
   std::size_t memory_bytes() const override;
 
-  /// The tree that serves rays at `at`.
-  const BihTree& tree_at(const KeyframeTime& at) const { return trees_[at.pair]; }
+  /// The tree that serves rays at `at`: its pair's, or its sub-interval's (sub_intervals.hpp).
+  const BihTree& tree_at(const KeyframeTime& at) const { return trees_[tree_time(at).tree]; }
   KeyframeTime locate(float time) const { return animation_.locate(time); }
   /// The tree of `at` as traversal sees it at that time: planes blended to it.
   BlendedPlaneNodes nodes_at(const KeyframeTime& at) const {
-    return {trees_[at.pair], second_planes_[at.pair], at.t};
+    const TreeTime tree = tree_time(at);
+    return {trees_[tree.tree], second_planes_[tree.tree], tree.t};
   }
+  /// How many trees serve keyframe pair `pair`, each over an equal sub-interval of it.
+  std::uint32_t sub_intervals(std::uint32_t pair) const { return sub_intervals_[pair]; }
+  /// The box of all the trees of pair `pair`.
+  BBox pair_bounds(std::uint32_t pair) const;
 
  private:
+  struct BuildScratch;
+  /// A tree and a time within its interval.
+  struct TreeTime {
+    std::uint32_t tree;
+    float t;
+  };
+  TreeTime tree_time(const KeyframeTime& at) const {
+    const std::uint32_t count = sub_intervals_[at.pair];
+    // A power of two: the scaled time and its part past the sub-interval's start are exact.
+    const float scaled = at.t * float(count);
+    const std::uint32_t sub = std::min(count - 1, static_cast<std::uint32_t>(scaled));
+    return {first_tree_[at.pair] + sub, scaled - float(sub)};
+  }
+  /// Builds one more tree, over the interval from `first` to `second`.
+  void build_tree(const VertexBounds& first, const VertexBounds& second, BuildScratch& scratch);
   KeyframeTime time_of(const Ray& ray) const {
     return ray.has_own_time() ? animation_.locate(ray.time) : prepared_;
   }
@@ -162,15 +186,19 @@ class PrecomputedStrategy final : public Strategy {
 
   const Animation& animation_;
   BihConfig config_;
-  std::vector<BihTree> trees_;
-  std::vector<std::vector<SecondKeyframePlanes>> second_planes_;  // per pair, as its nodes
+  std::vector<BihTree> trees_;  // each pair's, by sub-interval, pair after pair
+  std::vector<std::vector<SecondKeyframePlanes>> second_planes_;  // per tree, as its nodes
+  std::vector<std::uint32_t> first_tree_;     // per pair: the index of its first tree
+  std::vector<std::uint32_t> sub_intervals_;  // per pair: how many trees serve it
   KeyframeTime prepared_;
   double setup_ms_ = 0.0;
 };
 
 /// The statistics of the tree a BIH strategy uses for global time T (after prepare(T)): the
 /// frame's tree for eager, the fully expanded one for lazy (it expands the rest first), the
-/// pair's tree for precomputed. Nothing for strategies that are not BIHs.
+/// pair's tree for precomputed, or its sub-interval's, whose SAH cost is then given per ray
+/// that hits the box of all the pair's trees, so that it compares with one tree's over the
+/// pair. Nothing for strategies that are not BIHs.
 std::optional<TreeStats> bih_tree_stats(const Strategy& strategy, float time);
 
 }  // namespace bihrt
