@@ -73,17 +73,21 @@ void add_strategy_options(CLI::App& command, StrategyOptions& options, bool with
                   "time once, never hits. 0: the union boxes")
       ->check(CLI::Range(0u, kMaxTemporalSahSamples))
       ->capture_default_str();
-  const std::map<std::string, std::uint32_t> sub_intervals = {
-      {"auto", kAutoSubIntervals}, {"1", 1}, {"2", 2}, {"4", 4}, {"8", 8}};
+  // A string checked against the names, as --still-parts is: CLI11's mapping would list
+  // "auto" by its value.
   command
-      .add_option("--sub-intervals", options.bih.sub_intervals,
-                  "precomputed, precomputed-sah: trees per keyframe pair, each built over an equal "
-                  "part of the pair's time, so that triangles that move far stretch each tree "
-                  "over a fraction of their path; the ray's time picks the tree. 1, 2, 4, 8, or "
-                  "auto: per pair, the fewest whose triangles' boxes over each part are at most "
-                  "twice as large in area as at its ends. More trees, more memory and build "
-                  "time; the same hits")
-      ->transform(CLI::CheckedTransformer(sub_intervals, CLI::ignore_case))
+      .add_option_function<std::string>(
+          "--sub-intervals",
+          [&options](const std::string& count) {
+            options.bih.sub_intervals =
+                count == "auto" ? kAutoSubIntervals : std::uint32_t(std::stoul(count));
+          },
+          "precomputed, precomputed-sah: trees per keyframe pair, each built over an equal "
+          "part of the pair's time, so that triangles that move far stretch each tree over "
+          "a fraction of their path; the ray's time picks the tree. 1, 2, 4, 8, or auto: per "
+          "pair, the fewest whose triangles' boxes over each part are at most twice as large "
+          "in area as at its ends. More trees, more memory and build time; the same hits")
+      ->transform(CLI::IsMember({"1", "2", "4", "8", "auto"}, CLI::ignore_case))
       ->default_str("1");
   const std::map<std::string, StillParts> still_parts = {{"auto", StillParts::kAuto},
                                                          {"together", StillParts::kTogether},
