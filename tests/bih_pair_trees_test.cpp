@@ -222,31 +222,18 @@ TEST(SubIntervals, LowerTheCostWhereTrianglesMoveFar) {
   }
 }
 
-TEST(SubIntervals, TheAreaRatioMeasuresTheMotion) {
-  const Animation still = test::make_triangle_soup(500, 2, 0.0f, 3);
-  const Animation flying = test::make_flying_triangles(500, 2, 2.0f, 3);
-  EXPECT_DOUBLE_EQ(union_area_ratio(still.faces(), still.keyframe(0), still.keyframe(1), 1), 1.0);
-  EXPECT_EQ(choose_sub_intervals(still.faces(), still.keyframe(0), still.keyframe(1)), 1u);
-  double previous = 1e30;
-  for (const std::uint32_t count : {1u, 2u, 4u, 8u}) {
-    const double ratio =
-        union_area_ratio(flying.faces(), flying.keyframe(0), flying.keyframe(1), count);
-    EXPECT_GT(ratio, 1.0);
-    EXPECT_LT(ratio, previous);
-    previous = ratio;
-  }
-  // The fewest sub-intervals whose ratio is small enough, on motion that needs some.
-  const Animation slower = test::make_flying_triangles(500, 2, 0.3f, 3);
-  const auto ratio = [&](std::uint32_t count) {
-    return union_area_ratio(slower.faces(), slower.keyframe(0), slower.keyframe(1), count);
-  };
-  const std::uint32_t chosen =
-      choose_sub_intervals(slower.faces(), slower.keyframe(0), slower.keyframe(1));
-  EXPECT_GT(chosen, 1u);
-  EXPECT_GT(ratio(chosen / 2), kMaxUnionAreaRatio);
-  EXPECT_TRUE(chosen == kMaxSubIntervals || ratio(chosen) <= kMaxUnionAreaRatio) << chosen;
-  // Auto builds that many trees for the pair.
-  EXPECT_EQ(PrecomputedStrategy(slower, global_config(kAutoSubIntervals)).sub_intervals(0), chosen);
+TEST(SubIntervals, AutoDoublesTheTreesOnlyWhileThatPays) {
+  EXPECT_TRUE(doubling_sub_intervals_pays(100.0, 89.0));
+  EXPECT_FALSE(doubling_sub_intervals_pays(100.0, 91.0));
+  // Triangles flying apart in all directions: their trees' planes, blended between far ends,
+  // bound far more than the triangles at any one time.
+  const Animation flying = test::make_flying_triangles(2000, 2, 2.0f, 9);
+  EXPECT_GT(PrecomputedStrategy(flying, global_config(kAutoSubIntervals)).sub_intervals(0), 1u);
+  // Vertices that barely move: more trees would cost about the same.
+  const Animation trembling = test::make_triangle_soup(2000, 2, 0.01f, 3);
+  for (const BihConfig& config :
+       {global_config(kAutoSubIntervals), sah_config(0, kAutoSubIntervals)})
+    EXPECT_EQ(PrecomputedStrategy(trembling, config).sub_intervals(0), 1u);
 }
 
 TEST(SubIntervals, OtherCountsAreRefused) {

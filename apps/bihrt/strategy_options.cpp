@@ -85,8 +85,9 @@ void add_strategy_options(CLI::App& command, StrategyOptions& options, bool with
           "precomputed, precomputed-sah: trees per keyframe pair, each built over an equal "
           "part of the pair's time, so that triangles that move far stretch each tree over "
           "a fraction of their path; the ray's time picks the tree. 1, 2, 4, 8, or auto: per "
-          "pair, the fewest whose triangles' boxes over each part are at most twice as large "
-          "in area as at its ends. More trees, more memory and build time; the same hits")
+          "pair, doubled from 1 while that lowers the trees' SAH cost, averaged over the "
+          "pair, by 10% or more (the candidates cost build time). More trees, more memory "
+          "and build time; the same hits")
       ->transform(CLI::IsMember({"1", "2", "4", "8", "auto"}, CLI::ignore_case))
       ->default_str("1");
   const std::map<std::string, StillParts> still_parts = {{"auto", StillParts::kAuto},

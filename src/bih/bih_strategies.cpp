@@ -3,6 +3,7 @@
 #include <bit>
 #include <cassert>
 #include <chrono>
+#include <iterator>
 #include <utility>
 
 #include "bihrt/bih/batch_trace.hpp"
@@ -155,44 +156,90 @@ struct PrecomputedStrategy::BuildScratch {
   EmptySpaceCutScratch cuts;
 };
 
+namespace {
+
+/// The SAH cost of a pair's trees averaged over the middles of the eighths of the pair (each
+/// sub-interval's middle, up to 8), per ray that hits `reference`.
+double time_averaged_cost(std::span<const BihTree> trees,
+                          std::span<const std::vector<SecondKeyframePlanes>> second_planes,
+                          const BBox& reference) {
+  const auto count = static_cast<std::uint32_t>(trees.size());
+  double sum = 0.0;
+  for (int eighth = 0; eighth < 8; ++eighth) {
+    const SubIntervalTime at = locate_sub_interval((float(eighth) + 0.5f) / 8.0f, count);
+    const BihTree& tree = trees[at.sub];
+    const double cost =
+        compute_tree_stats(BlendedPlaneNodes{tree, second_planes[at.sub], at.t}, tree.bounds)
+            .sah_cost;
+    sum += cost * double(tree.bounds.half_area()) / std::max(double(reference.half_area()), 1e-30);
+  }
+  return sum / 8.0;
+}
+
+}  // namespace
+
 PrecomputedStrategy::PrecomputedStrategy(const Animation& animation, const BihConfig& config)
     : animation_(animation), config_(config) {
   assert(config.max_depth <= kMaxTraversalDepth && "make_strategy() refuses deeper trees");
   assert((config.sub_intervals == kAutoSubIntervals ||
           valid_sub_interval_count(config.sub_intervals)) &&
          "make_strategy() refuses other counts");
-  const auto start_time = std::chrono::steady_clock::now();
+  const auto start = std::chrono::steady_clock::now();
   BuildScratch scratch;
-  SubIntervalEnd first, second;
-  const std::span<const Face> faces = animation.faces();
   for (std::uint32_t pair = 0; pair < animation.pair_count(); ++pair) {
-    const std::span<const Vec3> start = animation.pair_start(pair), end = animation.pair_end(pair);
-    const std::uint32_t count = config.sub_intervals == kAutoSubIntervals
-                                    ? choose_sub_intervals(faces, start, end)
-                                    : config.sub_intervals;
+    PairTrees built = config.sub_intervals == kAutoSubIntervals
+                          ? choose_pair_trees(pair, scratch)
+                          : build_pair_trees(pair, config.sub_intervals, scratch);
     first_tree_.push_back(static_cast<std::uint32_t>(trees_.size()));
-    sub_intervals_.push_back(count);
-    if (count == 1) {
-      build_tree(VertexBounds::exact(start), VertexBounds::exact(end), scratch);
-      continue;
-    }
-    sub_interval_end(start, end, 0.0f, first);
-    for (std::uint32_t sub = 0; sub < count; ++sub) {
-      sub_interval_end(start, end, float(sub + 1) / float(count), second);
-      build_tree(first.bounds(), second.bounds(), scratch);
-      std::swap(first, second);
-    }
+    sub_intervals_.push_back(static_cast<std::uint32_t>(built.trees.size()));
+    std::move(built.trees.begin(), built.trees.end(), std::back_inserter(trees_));
+    std::move(built.second_planes.begin(), built.second_planes.end(),
+              std::back_inserter(second_planes_));
   }
   setup_ms_ =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_time)
-          .count();
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+PrecomputedStrategy::PairTrees PrecomputedStrategy::choose_pair_trees(std::uint32_t pair,
+                                                                      BuildScratch& scratch) const {
+  PairTrees best = build_pair_trees(pair, 1, scratch);
+  // Costs per ray hitting the one tree's box, which holds the others' up to their padding.
+  const BBox reference = best.trees.front().bounds;
+  double cost = time_averaged_cost(best.trees, best.second_planes, reference);
+  for (auto count = std::uint32_t(2); count <= kMaxSubIntervals; count *= 2) {
+    PairTrees doubled = build_pair_trees(pair, count, scratch);
+    const double doubled_cost = time_averaged_cost(doubled.trees, doubled.second_planes, reference);
+    if (!doubling_sub_intervals_pays(cost, doubled_cost)) break;
+    best = std::move(doubled);
+    cost = doubled_cost;
+  }
+  return best;
+}
+
+PrecomputedStrategy::PairTrees PrecomputedStrategy::build_pair_trees(std::uint32_t pair,
+                                                                     std::uint32_t count,
+                                                                     BuildScratch& scratch) const {
+  const std::span<const Vec3> start = animation_.pair_start(pair), end = animation_.pair_end(pair);
+  PairTrees out;
+  if (count == 1) {
+    build_tree(VertexBounds::exact(start), VertexBounds::exact(end), scratch, out);
+    return out;
+  }
+  SubIntervalEnd first, second;
+  sub_interval_end(start, end, 0.0f, first);
+  for (std::uint32_t sub = 0; sub < count; ++sub) {
+    sub_interval_end(start, end, float(sub + 1) / float(count), second);
+    build_tree(first.bounds(), second.bounds(), scratch, out);
+    std::swap(first, second);
+  }
+  return out;
 }
 
 void PrecomputedStrategy::build_tree(const VertexBounds& first, const VertexBounds& second,
-                                     BuildScratch& scratch) {
+                                     BuildScratch& scratch, PairTrees& out) const {
   const std::span<const Face> faces = animation_.faces();
-  BihTree& tree = trees_.emplace_back();
-  std::vector<SecondKeyframePlanes>& second_planes = second_planes_.emplace_back();
+  BihTree& tree = out.trees.emplace_back();
+  std::vector<SecondKeyframePlanes>& second_planes = out.second_planes.emplace_back();
   make_union_prim_refs(faces, first, second, scratch.refs);
   if (uses_temporal_sah(config_)) {
     make_end_boxes(faces, first, second, scratch.end_boxes);

@@ -36,7 +36,8 @@ enum class StillParts : std::uint8_t {
   kApart,     ///< whenever some triangles are still and some move
 };
 
-/// BihConfig::sub_intervals: chosen per keyframe pair (choose_sub_intervals()).
+/// BihConfig::sub_intervals: chosen per keyframe pair by what the trees cost
+/// (kMinSubIntervalGain in sub_intervals.hpp).
 inline constexpr std::uint32_t kAutoSubIntervals = 0;
 
 struct BihConfig {
@@ -63,8 +64,7 @@ struct BihConfig {
   /// temporal_sah.hpp; at most kMaxTemporalSahSamples); 0 scores the union boxes' planes.
   std::uint32_t temporal_sah_samples = 0;
   /// Precomputed trees only: trees per keyframe pair, each over an equal sub-interval of it
-  /// (sub_intervals.hpp): 1, 2, 4 or 8, or kAutoSubIntervals to choose per pair from how much
-  /// larger the triangles' boxes over the pair are than their boxes at each time.
+  /// (sub_intervals.hpp): 1, 2, 4 or 8, or kAutoSubIntervals to choose per pair.
   std::uint32_t sub_intervals = 1;
   StillParts still_parts = StillParts::kAuto;
 };

@@ -14,7 +14,6 @@
 // every build or refit; the lazy tree, built node by node as rays arrive, has none.
 #pragma once
 
-#include <algorithm>
 #include <optional>
 #include <string_view>
 #include <vector>
@@ -27,6 +26,7 @@
 #include "bihrt/bih/keyframe_planes.hpp"
 #include "bihrt/bih/lazy_bih.hpp"
 #include "bihrt/bih/prim_ref.hpp"
+#include "bihrt/bih/sub_intervals.hpp"
 #include "bihrt/bih/tree_stats.hpp"
 #include "bihrt/bih/triangle_leaf.hpp"
 #include "bihrt/bih/vertex_bounds.hpp"
@@ -161,20 +161,27 @@ class PrecomputedStrategy final : public Strategy {
 
  private:
   struct BuildScratch;
+  /// The trees of one pair, by sub-interval, with their planes at each one's second end.
+  struct PairTrees {
+    std::vector<BihTree> trees;
+    std::vector<std::vector<SecondKeyframePlanes>> second_planes;
+  };
   /// A tree and a time within its interval.
   struct TreeTime {
     std::uint32_t tree;
     float t;
   };
   TreeTime tree_time(const KeyframeTime& at) const {
-    const std::uint32_t count = sub_intervals_[at.pair];
-    // A power of two: the scaled time and its part past the sub-interval's start are exact.
-    const float scaled = at.t * float(count);
-    const std::uint32_t sub = std::min(count - 1, static_cast<std::uint32_t>(scaled));
-    return {first_tree_[at.pair] + sub, scaled - float(sub)};
+    const SubIntervalTime within = locate_sub_interval(at.t, sub_intervals_[at.pair]);
+    return {first_tree_[at.pair] + within.sub, within.t};
   }
-  /// Builds one more tree, over the interval from `first` to `second`.
-  void build_tree(const VertexBounds& first, const VertexBounds& second, BuildScratch& scratch);
+  /// The trees of `pair` over `count` sub-intervals.
+  PairTrees build_pair_trees(std::uint32_t pair, std::uint32_t count, BuildScratch& scratch) const;
+  /// One tree over the interval from `first` to `second`, added to `out`.
+  void build_tree(const VertexBounds& first, const VertexBounds& second, BuildScratch& scratch,
+                  PairTrees& out) const;
+  /// The trees that `--sub-intervals auto` chooses for `pair` (kMinSubIntervalGain).
+  PairTrees choose_pair_trees(std::uint32_t pair, BuildScratch& scratch) const;
   KeyframeTime time_of(const Ray& ray) const {
     return ray.has_own_time() ? animation_.locate(ray.time) : prepared_;
   }

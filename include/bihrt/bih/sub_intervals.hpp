@@ -16,6 +16,7 @@
 // and the pair-tree planes blended between them bound it.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -43,18 +44,31 @@ struct SubIntervalEnd {
 void sub_interval_end(std::span<const Vec3> start, std::span<const Vec3> end, float t,
                       SubIntervalEnd& out);
 
-/// How much larger the triangles' boxes over each of `count` sub-intervals of the pair are than
-/// their boxes at the sub-intervals' ends: the sum of the union boxes' areas over the sum of
-/// the ends' mean areas (1 for a still pair; it grows with the motion).
-double union_area_ratio(std::span<const Face> faces, std::span<const Vec3> start,
-                        std::span<const Vec3> end, std::uint32_t count);
+/// Which of `count` sub-intervals local time `t` in [0, 1] falls in, and the time within it.
+struct SubIntervalTime {
+  std::uint32_t sub;
+  float t;
+};
+inline SubIntervalTime locate_sub_interval(float t, std::uint32_t count) {
+  // count is a power of two: the scaled time and its part past the sub-interval's start are
+  // exact, and t = 1 belongs to the last sub-interval.
+  const float scaled = t * float(count);
+  const std::uint32_t sub = std::min(count - 1, static_cast<std::uint32_t>(scaled));
+  return {sub, scaled - float(sub)};
+}
 
-/// The union box area ratio above which `--sub-intervals auto` splits a pair further.
-inline constexpr double kMaxUnionAreaRatio = 2.0;
+/// `--sub-intervals auto` doubles a pair's trees while doing so lowers their SAH cost,
+/// averaged over the pair's time, by at least this fraction. Measured (README, keyframe-pair
+/// trees): one doubling lowers it by 0-6% on the built-ins and by 46-54%, then 15-18%, then
+/// 6-9% on the hand keeping every 8th keyframe. A per-triangle measure of motion tried first
+/// (each triangle's union box's area over its boxes' at the ends: 2.4 to 7 on the built-ins)
+/// asked for 2 to 8 trees per pair there, at 2 to 8 times the memory, for those few percent.
+inline constexpr double kMinSubIntervalGain = 0.1;
 
-/// What `--sub-intervals auto` builds for a pair: the fewest sub-intervals (1, 2, 4 or 8) whose
-/// union_area_ratio() is at most kMaxUnionAreaRatio, else kMaxSubIntervals.
-std::uint32_t choose_sub_intervals(std::span<const Face> faces, std::span<const Vec3> start,
-                                   std::span<const Vec3> end);
+/// Whether trees over twice as many sub-intervals, of time-averaged SAH cost `doubled_cost`,
+/// are worth building instead of those of cost `cost`.
+constexpr bool doubling_sub_intervals_pays(double cost, double doubled_cost) {
+  return doubled_cost < (1.0 - kMinSubIntervalGain) * cost;
+}
 
 }  // namespace bihrt
