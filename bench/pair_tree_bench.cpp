@@ -1,25 +1,27 @@
 // Keyframe-pair trees built better: the primary rays' trace time through precomputed and
-// precomputed-sah with today's trees ("union": one tree per pair, union-box splits) against the
+// precomputed-sah with today's trees (one tree per pair, union-box splits) against the
 // temporal SAH (--temporal-sah 3), four sub-intervals per pair (--sub-intervals 4) and
 // --sub-intervals auto, on each built-in and on the hand keeping every 8th keyframe ("hand8":
 // large motion per keyframe).
 //
 // One iteration renders the frames `bihrt bench` plays (4 per keyframe interval, at most 24) at
-// 800x800 on every core and counts only their trace time (manual time: the shading is the same
-// for every tree). Runs of one scene compare within one program run, its repetitions
-// interleaved, which is what a shared machine allows:
+// 800x800 on every core through the setting's trees and through today's, frame by frame, which
+// goes first alternating, and counts only the trace time (manual time, the setting's; the
+// shading is the same for every tree). `vs_union` is the setting's trace time over today's in
+// the same frames: on a shared machine, whose speed drifts by more than these settings change,
+// only a ratio taken that close in time means anything. E.g.
 //   pair_tree_bench --benchmark_filter='/hand8$' --benchmark_repetitions=5
-//                   --benchmark_enable_random_interleaving=true
 //                   --benchmark_report_aggregates_only=true
 // Each run checks what it timed: every frame's per-pixel hit triangles must equal eager's
 // (the renderer's checksum), as `bihrt bench` requires. setup_ms and MB are the one-time build
-// and the memory of all the trees.
+// and the memory of all the setting's trees.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <cstdlib>
 #include <map>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -102,8 +104,8 @@ struct PairTreeSetting {
 constexpr PairTreeSetting kSettings[] = {
     {"union", 0, 1}, {"tsah3", 3, 1}, {"sub4", 0, 4}, {"subauto", 0, kAutoSubIntervals}};
 
-/// The strategy of `label` over `s` with `setting`'s trees, built by its first run: the
-/// repetitions of an interleaved run reuse it instead of building its trees again.
+/// The strategy of `label` over `s` with `setting`'s trees, built by the first run that needs
+/// it: the other runs and the repetitions reuse it instead of building its trees again.
 Strategy* pair_trees(const std::string& label, const Scene& s, std::string_view strategy_name,
                      const PairTreeSetting& setting, std::string& error) {
   static std::map<std::string, std::unique_ptr<Strategy>> cache;
@@ -121,26 +123,43 @@ Strategy* pair_trees(const std::string& label, const Scene& s, std::string_view 
   return slot.get();
 }
 
-void trace_frames(benchmark::State& state, const std::string& label, const std::string& name,
-                  std::string_view strategy_name, const PairTreeSetting& setting) {
+void trace_frames(benchmark::State& state, const std::string& name, std::string_view strategy_name,
+                  const PairTreeSetting& setting) {
   const Scene& s = scene(name);
   std::string error;
-  Strategy* strategy = pair_trees(label, s, strategy_name, setting, error);
-  if (!strategy) return bench::fail_check(state, error);
+  const std::string prefix = std::string(strategy_name) + "/" + name + "/";
+  Strategy* trees =
+      pair_trees(prefix + std::string(setting.label), s, strategy_name, setting, error);
+  Strategy* today = pair_trees(prefix + "union", s, strategy_name, kSettings[0], error);
+  if (!trees || !today) return bench::fail_check(state, error);
   Renderer renderer = make_renderer(s);
+  // Renders frame f through `strategy` and returns its trace ms, or a negative value if its
+  // hits are not eager's.
+  const auto trace = [&](Strategy& strategy, std::size_t f) {
+    strategy.prepare(s.times[f]);
+    const FrameStats frame = renderer.render(strategy, s.times[f]);
+    return frame.checksum == s.checksums[f] ? frame.trace_ms : -1.0;
+  };
+  double setting_ms = 0.0, today_ms = 0.0;
+  std::size_t round = 0;
   for (auto _ : state) {
-    double trace_ms = 0.0;
+    double iteration_ms = 0.0;
     for (std::size_t f = 0; f < s.times.size(); ++f) {
-      strategy->prepare(s.times[f]);
-      const FrameStats frame = renderer.render(*strategy, s.times[f]);
-      if (frame.checksum != s.checksums[f])
+      const bool setting_first = (f + round) % 2 == 0;
+      const double first = trace(setting_first ? *trees : *today, f);
+      const double second = trace(setting_first ? *today : *trees, f);
+      if (first < 0.0 || second < 0.0)
         return bench::fail_check(state, "a frame's hits differ from eager's");
-      trace_ms += frame.trace_ms;
+      iteration_ms += setting_first ? first : second;
+      today_ms += setting_first ? second : first;
     }
-    state.SetIterationTime(trace_ms / 1000.0);
+    setting_ms += iteration_ms;
+    ++round;
+    state.SetIterationTime(iteration_ms / 1000.0);
   }
-  state.counters["setup_ms"] = strategy->setup_ms();
-  state.counters["MB"] = double(strategy->memory_bytes()) / 1e6;
+  state.counters["vs_union"] = today_ms > 0.0 ? setting_ms / today_ms : 1.0;
+  state.counters["setup_ms"] = trees->setup_ms();
+  state.counters["MB"] = double(trees->memory_bytes()) / 1e6;
 }
 
 void register_all() {
@@ -148,13 +167,13 @@ void register_all() {
       smoke() ? std::vector<std::string>{"doll"}
               : std::vector<std::string>{"doll", "hand", "ben", "fairy", "hand8"};
   for (const std::string_view strategy : {"precomputed", "precomputed-sah"})
-    for (const PairTreeSetting& setting : kSettings)
+    for (const PairTreeSetting& setting : std::span(kSettings).subspan(1))
       for (const std::string& name : names) {
         const std::string label =
             "pairs/" + std::string(strategy) + "/" + std::string(setting.label) + "/" + name;
         benchmark::RegisterBenchmark(
             label.c_str(),
-            [=](benchmark::State& state) { trace_frames(state, label, name, strategy, setting); })
+            [=](benchmark::State& state) { trace_frames(state, name, strategy, setting); })
             ->Unit(benchmark::kMillisecond)
             ->UseManualTime();
       }
