@@ -195,7 +195,7 @@ void snapshot(benchmark::State& state, const std::string& name) {
   float time = 0.0f, taken = 0.0f;
   KeyframeTime at;
   const auto triangles_at = [&](const KeyframeTime& when) {
-    return BlendedTriangles{precomputed.tree(when.pair).prim_ids, anim.faces(),
+    return BlendedTriangles{precomputed.tree_at(when).prim_ids, anim.faces(),
                             anim.pair_start(when.pair), anim.pair_end(when.pair), when.t};
   };
   for (auto _ : state) {
@@ -206,8 +206,8 @@ void snapshot(benchmark::State& state, const std::string& name) {
     time = time + kFrameStep > anim.duration() ? 0.0f : time + kFrameStep;
   }
   const std::string wrong = check_hits(anim, taken, true, [&](const Ray& ray) {
-    return intersect_triangles(frozen.nodes(), precomputed.tree(at.pair).bounds,
-                               frozen.triangles(precomputed.tree(at.pair).prim_ids), ray);
+    return intersect_triangles(frozen.nodes(), precomputed.tree_at(at).bounds,
+                               frozen.triangles(precomputed.tree_at(at).prim_ids), ray);
   });
   if (!wrong.empty()) return bench::fail_check(state, wrong);
   report_triangles(state, anim.triangle_count());

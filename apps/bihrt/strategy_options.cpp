@@ -2,8 +2,8 @@
 
 #include <cmath>
 #include <cstdio>
-#include <map>
 
+#include "bihrt/bih/temporal_sah.hpp"
 #include "bihrt/bih/traversal.hpp"
 #include "bihrt/render/renderer.hpp"
 #include "bihrt/strategies.hpp"
@@ -63,6 +63,32 @@ void add_strategy_options(CLI::App& command, StrategyOptions& options, bool with
                   "Only nodes of at least this many triangles get empty-space cuts")
       ->check(CLI::Range(1u, 1u << 20))
       ->capture_default_str();
+  command
+      .add_option("--temporal-sah", options.bih.temporal_sah_samples,
+                  "precomputed-sah: choose each split by its cost averaged over this many times "
+                  "of the keyframe pair (the temporal SAH of Bittner & Meister 2015; 3: t = 0, "
+                  "0.5 and 1), its clip planes blended to each time as rays see them, instead of "
+                  "by the union of each triangle's boxes over the pair. Costs build "
+                  "time once, never hits. 0: the union boxes")
+      ->check(CLI::Range(0u, kMaxTemporalSahSamples))
+      ->capture_default_str();
+  // A string checked against the names, as --still-parts is below: CLI11's mapping would
+  // list "auto" by its value.
+  command
+      .add_option_function<std::string>(
+          "--sub-intervals",
+          [&options](const std::string& count) {
+            options.bih.sub_intervals =
+                count == "auto" ? kAutoSubIntervals : std::uint32_t(std::stoul(count));
+          },
+          "precomputed, precomputed-sah: trees per keyframe pair, each built over an equal "
+          "part of the pair's time, so that triangles that move far stretch each tree over "
+          "a fraction of their path; the ray's time picks the tree. 1, 2, 4, 8, or auto: per "
+          "pair, doubled from 1 while that lowers the trees' SAH cost, averaged over the "
+          "pair, by 10% or more (the candidates cost build time). More trees, more memory "
+          "and build time; the same hits")
+      ->transform(CLI::IsMember({"1", "2", "4", "8", "auto"}, CLI::ignore_case))
+      ->default_str("1");
   // A string option checked against the names rather than CLI11's enum mapping, which would
   // describe the choices (in --help and in its error) by the enum's values, small integers
   // printed as control characters.

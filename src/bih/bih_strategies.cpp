@@ -4,10 +4,12 @@
 #include <bit>
 #include <cassert>
 #include <chrono>
-#include <cstdio>
-#include <cstdlib>
+#include <iterator>
+#include <utility>
 
 #include "bihrt/bih/batch_trace.hpp"
+#include "bihrt/bih/sub_intervals.hpp"
+#include "bihrt/bih/temporal_sah.hpp"
 #include "bihrt/bih/traversal_counts.hpp"
 #include "bihrt/bih/triangle_leaf.hpp"
 
@@ -136,33 +138,64 @@ std::size_t LazyStrategy::memory_bytes() const {
 
 // ---- precomputed -------------------------------------------------------------------------
 
-PrecomputedStrategy::PrecomputedStrategy(const Animation& animation, const BihConfig& config)
-    : animation_(animation),
-      config_(config),
-      trees_(animation.pair_count()),
-      second_planes_(animation.pair_count()) {
-  assert(config.max_depth <= kMaxTraversalDepth && "make_strategy() refuses deeper trees");
-  const auto start = std::chrono::steady_clock::now();
+namespace {
+
+// The temporal SAH scores the planes that traversal blends; with union planes the union SAH
+// scores what rays see.
+bool uses_temporal_sah(const BihConfig& config) {
+  return config.heuristic == SplitHeuristic::kSah && config.keyframe_planes &&
+         config.temporal_sah_samples > 0;
+}
+
+}  // namespace
+
+/// What building one pair tree after another reuses.
+struct PrecomputedStrategy::BuildScratch {
   std::vector<PrimRef> refs;
-  BihBuildScratch scratch;
-  EmptySpaceCutScratch cut_scratch;
-  for (std::uint32_t pair = 0; pair < trees_.size(); ++pair) {
-    make_union_prim_refs(animation.faces(), animation.pair_start(pair), animation.pair_end(pair),
-                         refs);
-    build_bih(refs, config_, trees_[pair], scratch);
-    add_empty_space_cuts(trees_[pair], refs, config_.cuts, cut_scratch);
-    // The tree keeps only nodes and ids; shed the worst-case reserve of the node array.
-    BihTree& tree = trees_[pair];
-    tree.nodes.resize(tree.node_slots);
-    tree.nodes.shrink_to_fit();
-    if (config_.keyframe_planes) {
-      fit_keyframe_planes(tree, animation.faces(), animation.pair_start(pair),
-                          animation.pair_end(pair), second_planes_[pair]);
-    } else {
-      second_planes_[pair].resize(tree.node_slots);
-      for (std::uint32_t i = 0; i < tree.node_slots; ++i)
-        second_planes_[pair][i] = {tree.nodes[i].clip_left(), tree.nodes[i].clip_right()};
-    }
+  std::vector<EndBoxes> end_boxes;
+  BihBuildScratch build;
+  EmptySpaceCutScratch cuts;
+};
+
+namespace {
+
+/// The SAH cost of a pair's trees averaged over the middles of the eighths of the pair (each
+/// sub-interval's middle, up to 8), per ray that hits `reference`.
+double time_averaged_cost(std::span<const BihTree> trees,
+                          std::span<const std::vector<SecondKeyframePlanes>> second_planes,
+                          const BBox& reference) {
+  const auto count = static_cast<std::uint32_t>(trees.size());
+  double sum = 0.0;
+  for (int eighth = 0; eighth < 8; ++eighth) {
+    const SubIntervalTime at = locate_sub_interval((float(eighth) + 0.5f) / 8.0f, count);
+    const BihTree& tree = trees[at.sub];
+    const double cost =
+        compute_tree_stats(BlendedPlaneNodes{tree, second_planes[at.sub], at.t}, tree.bounds)
+            .sah_cost;
+    sum += cost * double(tree.bounds.half_area()) / std::max(double(reference.half_area()), 1e-30);
+  }
+  return sum / 8.0;
+}
+
+}  // namespace
+
+PrecomputedStrategy::PrecomputedStrategy(const Animation& animation, const BihConfig& config)
+    : animation_(animation), config_(config) {
+  assert(config.max_depth <= kMaxTraversalDepth && "make_strategy() refuses deeper trees");
+  assert((config.sub_intervals == kAutoSubIntervals ||
+          valid_sub_interval_count(config.sub_intervals)) &&
+         "make_strategy() refuses other counts");
+  const auto start = std::chrono::steady_clock::now();
+  BuildScratch scratch;
+  for (std::uint32_t pair = 0; pair < animation.pair_count(); ++pair) {
+    PairTrees built = config.sub_intervals == kAutoSubIntervals
+                          ? choose_pair_trees(pair, scratch)
+                          : build_pair_trees(pair, config.sub_intervals, scratch);
+    first_tree_.push_back(static_cast<std::uint32_t>(trees_.size()));
+    sub_intervals_.push_back(static_cast<std::uint32_t>(built.trees.size()));
+    std::move(built.trees.begin(), built.trees.end(), std::back_inserter(trees_));
+    std::move(built.second_planes.begin(), built.second_planes.end(),
+              std::back_inserter(second_planes_));
   }
   setup_ms_ =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -175,25 +208,93 @@ void PrecomputedStrategy::prepare(float time) {
   // apart, stops at a still triangle first) visits few of the tree's nodes; occlusion rays all
   // count, since they start on the surface.
   const std::size_t hits = hits_at_prepared_time_.exchange(0, std::memory_order_relaxed);
-  const BihTree& tree = trees_[prepared_.pair];
+  const BihTree& tree = tree_at(prepared_);
   if (hits < kSnapshotHitsPerTriangle * tree.prim_ids.size()) return snapshot_.clear();
   if (snapshot_.holds(prepared_)) return;
   snapshot_.take(nodes_at(prepared_), triangles_at(prepared_), prepared_);
 }
 
+PrecomputedStrategy::PairTrees PrecomputedStrategy::choose_pair_trees(std::uint32_t pair,
+                                                                      BuildScratch& scratch) const {
+  PairTrees best = build_pair_trees(pair, 1, scratch);
+  // Costs per ray hitting the one tree's box, which holds the others' up to their padding.
+  const BBox reference = best.trees.front().bounds;
+  double cost = time_averaged_cost(best.trees, best.second_planes, reference);
+  for (auto count = std::uint32_t(2); count <= kMaxSubIntervals; count *= 2) {
+    PairTrees doubled = build_pair_trees(pair, count, scratch);
+    const double doubled_cost = time_averaged_cost(doubled.trees, doubled.second_planes, reference);
+    if (!doubling_sub_intervals_pays(cost, doubled_cost)) break;
+    best = std::move(doubled);
+    cost = doubled_cost;
+  }
+  return best;
+}
+
+PrecomputedStrategy::PairTrees PrecomputedStrategy::build_pair_trees(std::uint32_t pair,
+                                                                     std::uint32_t count,
+                                                                     BuildScratch& scratch) const {
+  const std::span<const Vec3> start = animation_.pair_start(pair), end = animation_.pair_end(pair);
+  PairTrees out;
+  if (count == 1) {
+    build_tree(VertexBounds::exact(start), VertexBounds::exact(end), scratch, out);
+    return out;
+  }
+  SubIntervalEnd first, second;
+  sub_interval_end(start, end, 0.0f, first);
+  for (std::uint32_t sub = 0; sub < count; ++sub) {
+    sub_interval_end(start, end, float(sub + 1) / float(count), second);
+    build_tree(first.bounds(), second.bounds(), scratch, out);
+    std::swap(first, second);
+  }
+  return out;
+}
+
+void PrecomputedStrategy::build_tree(const VertexBounds& first, const VertexBounds& second,
+                                     BuildScratch& scratch, PairTrees& out) const {
+  const std::span<const Face> faces = animation_.faces();
+  BihTree& tree = out.trees.emplace_back();
+  std::vector<SecondKeyframePlanes>& second_planes = out.second_planes.emplace_back();
+  make_union_prim_refs(faces, first, second, scratch.refs);
+  if (uses_temporal_sah(config_)) {
+    make_end_boxes(faces, first, second, scratch.end_boxes);
+    build_temporal_sah_bih(scratch.refs, scratch.end_boxes, config_, tree);
+  } else {
+    build_bih(scratch.refs, config_, tree, scratch.build);
+  }
+  add_empty_space_cuts(tree, scratch.refs, config_.cuts, scratch.cuts);
+  // The tree keeps only nodes and ids; shed the worst-case reserve of the node array.
+  tree.nodes.resize(tree.node_slots);
+  tree.nodes.shrink_to_fit();
+  if (config_.keyframe_planes) {
+    fit_keyframe_planes(tree, faces, first, second, second_planes);
+  } else {
+    second_planes.resize(tree.node_slots);
+    for (std::uint32_t i = 0; i < tree.node_slots; ++i)
+      second_planes[i] = {tree.nodes[i].clip_left(), tree.nodes[i].clip_right()};
+  }
+}
+
+BBox PrecomputedStrategy::pair_bounds(std::uint32_t pair) const {
+  BBox box;
+  for (std::uint32_t sub = 0; sub < sub_intervals_[pair]; ++sub)
+    box.extend(trees_[first_tree_[pair] + sub].bounds);
+  return box;
+}
+
 BlendedTriangles PrecomputedStrategy::triangles_at(const KeyframeTime& at) const {
-  return {trees_[at.pair].prim_ids, animation_.faces(), animation_.pair_start(at.pair),
+  // Blended between the pair's keyframes at the ray's own time, whichever tree serves it.
+  return {tree_at(at).prim_ids, animation_.faces(), animation_.pair_start(at.pair),
           animation_.pair_end(at.pair), at.t};
 }
 
 Hit PrecomputedStrategy::intersect(const Ray& ray) const {
   const KeyframeTime at = time_of(ray);
-  return intersect_triangles(nodes_at(at), trees_[at.pair].bounds, triangles_at(at), ray);
+  return intersect_triangles(nodes_at(at), tree_at(at).bounds, triangles_at(at), ray);
 }
 
 bool PrecomputedStrategy::occluded(const Ray& ray) const {
   const KeyframeTime at = time_of(ray);
-  return occluded_triangles(nodes_at(at), trees_[at.pair].bounds, triangles_at(at), ray);
+  return occluded_triangles(nodes_at(at), tree_at(at).bounds, triangles_at(at), ray);
 }
 
 template <class TraceRun>
@@ -220,7 +321,7 @@ template <class Answer, class TraceRun, class IsHit>
 void PrecomputedStrategy::trace_batch(std::span<const Ray> rays, std::span<Answer> answers,
                                       TraceRun&& trace, IsHit&& is_hit) const {
   for_each_time_run(rays, [&](std::size_t first, std::size_t count, const KeyframeTime& at) {
-    const BihTree& tree = trees_[at.pair];
+    const BihTree& tree = tree_at(at);
     const auto run = rays.subspan(first, count);
     const auto out = answers.subspan(first, count);
     if (snapshot_.holds(at))
@@ -261,13 +362,13 @@ TraversalCounts PrecomputedStrategy::count_traversal(std::span<const Ray> rays) 
   TraversalCounts counts;
   for (const Ray& ray : rays) {
     const KeyframeTime at = time_of(ray);
-    count_ray(nodes_at(at), trees_[at.pair].bounds, triangles_at(at), ray, counts);
+    count_ray(nodes_at(at), tree_at(at).bounds, triangles_at(at), ray, counts);
   }
   return counts;
 }
 
 FrameCounters PrecomputedStrategy::frame_counters() const {
-  return {0, trees_[prepared_.pair].node_count, 0, animation_.triangle_count()};
+  return {0, tree_at(prepared_).node_count, 0, animation_.triangle_count()};
 }
 
 std::size_t PrecomputedStrategy::memory_bytes() const {
@@ -288,7 +389,13 @@ std::optional<TreeStats> bih_tree_stats(const Strategy& strategy, float time) {
   }
   if (const auto* precomputed = dynamic_cast<const PrecomputedStrategy*>(&strategy)) {
     const KeyframeTime at = precomputed->locate(time);
-    return compute_tree_stats(precomputed->nodes_at(at), precomputed->tree(at.pair).bounds);
+    const BBox& bounds = precomputed->tree_at(at).bounds;
+    TreeStats stats = compute_tree_stats(precomputed->nodes_at(at), bounds);
+    // Of the rays that hit the pair's box, those that hit the sub-interval's.
+    if (precomputed->sub_intervals(at.pair) > 1)
+      stats.sah_cost *= double(bounds.half_area()) /
+                        std::max(double(precomputed->pair_bounds(at.pair).half_area()), 1e-30);
+    return stats;
   }
   return std::nullopt;
 }

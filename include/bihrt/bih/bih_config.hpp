@@ -36,6 +36,10 @@ enum class StillParts : std::uint8_t {
   kApart,     ///< whenever some triangles are still and some move
 };
 
+/// BihConfig::sub_intervals: chosen per keyframe pair by what the trees cost
+/// (kMinSubIntervalGain in sub_intervals.hpp).
+inline constexpr std::uint32_t kAutoSubIntervals = 0;
+
 struct BihConfig {
   /// A node with at most this many triangles becomes a leaf.
   std::uint32_t max_leaf_size = 4;
@@ -55,6 +59,13 @@ struct BihConfig {
   /// Precomputed trees only: store each clip plane at both keyframes of the pair and blend the
   /// two to the ray's time (keyframe_planes.hpp); off, the planes bound the union of both.
   bool keyframe_planes = true;
+  /// Precomputed SAH trees with keyframe planes only: score each split by its cost summed over
+  /// this many times of the pair, the planes blended to each (the temporal SAH,
+  /// temporal_sah.hpp; at most kMaxTemporalSahSamples); 0 scores the union boxes' planes.
+  std::uint32_t temporal_sah_samples = 0;
+  /// Precomputed trees only: trees per keyframe pair, each over an equal sub-interval of it
+  /// (sub_intervals.hpp): 1, 2, 4 or 8, or kAutoSubIntervals to choose per pair.
+  std::uint32_t sub_intervals = 1;
   StillParts still_parts = StillParts::kAuto;
 };
 

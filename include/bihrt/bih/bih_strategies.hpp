@@ -6,7 +6,9 @@
 // - PrecomputedStrategy: once, build one BIH per keyframe pair over the union of each
 //   triangle's boxes in both keyframes; at a leaf, blend the triangle to the ray's local time
 //   and intersect it. One tree serves every t in [0, 1] of its pair, so rays may carry their
-//   own time (motion blur) at no extra cost.
+//   own time (motion blur) at no extra cost. Optionally, splits chosen by the temporal SAH
+//   (temporal_sah.hpp), and several trees per pair, each over a sub-interval of it
+//   (sub_intervals.hpp).
 //
 // Eager's, refit's and the precomputed trees get empty-space cuts (empty_space_cuts.hpp) after
 // every build or refit; the lazy tree, built node by node as rays arrive, has none.
@@ -27,8 +29,10 @@
 #include "bihrt/bih/lazy_bih.hpp"
 #include "bihrt/bih/pair_tree_snapshot.hpp"
 #include "bihrt/bih/prim_ref.hpp"
+#include "bihrt/bih/sub_intervals.hpp"
 #include "bihrt/bih/tree_stats.hpp"
 #include "bihrt/bih/triangle_leaf.hpp"
+#include "bihrt/bih/vertex_bounds.hpp"
 #include "bihrt/strategy.hpp"
 
 namespace bihrt {
@@ -147,7 +151,8 @@ class PrecomputedStrategy final : public Strategy {
   double setup_ms() const override { return setup_ms_; }
   std::size_t memory_bytes() const override;
 
-  const BihTree& tree(std::uint32_t pair) const { return trees_[pair]; }
+  /// The tree that serves rays at `at`: its pair's, or its sub-interval's (sub_intervals.hpp).
+  const BihTree& tree_at(const KeyframeTime& at) const { return trees_[tree_time(at).tree]; }
   /// Whether this frame's rays at the prepared time trace the pair tree's snapshot.
   bool traces_snapshot() const { return snapshot_.holds(prepared_); }
   /// Hits per triangle of the pair tree (occlusion rays all count) that a frame's batches must
@@ -156,12 +161,39 @@ class PrecomputedStrategy final : public Strategy {
   /// hitting ray (`trace_bench`, with and without): even from about 3.5 hits per triangle.
   static constexpr std::size_t kSnapshotHitsPerTriangle = 4;
   KeyframeTime locate(float time) const { return animation_.locate(time); }
-  /// The pair's tree as traversal sees it at local time at.t: planes blended to that time.
+  /// The tree of `at` as traversal sees it at that time: planes blended to it.
   BlendedPlaneNodes nodes_at(const KeyframeTime& at) const {
-    return {trees_[at.pair], second_planes_[at.pair], at.t};
+    const TreeTime tree = tree_time(at);
+    return {trees_[tree.tree], second_planes_[tree.tree], tree.t};
   }
+  /// How many trees serve keyframe pair `pair`, each over an equal sub-interval of it.
+  std::uint32_t sub_intervals(std::uint32_t pair) const { return sub_intervals_[pair]; }
+  /// The box of all the trees of pair `pair`.
+  BBox pair_bounds(std::uint32_t pair) const;
 
  private:
+  struct BuildScratch;
+  /// The trees of one pair, by sub-interval, with their planes at each one's second end.
+  struct PairTrees {
+    std::vector<BihTree> trees;
+    std::vector<std::vector<SecondKeyframePlanes>> second_planes;
+  };
+  /// A tree and a time within its interval.
+  struct TreeTime {
+    std::uint32_t tree;
+    float t;
+  };
+  TreeTime tree_time(const KeyframeTime& at) const {
+    const SubIntervalTime within = locate_sub_interval(at.t, sub_intervals_[at.pair]);
+    return {first_tree_[at.pair] + within.sub, within.t};
+  }
+  /// The trees of `pair` over `count` sub-intervals.
+  PairTrees build_pair_trees(std::uint32_t pair, std::uint32_t count, BuildScratch& scratch) const;
+  /// One tree over the interval from `first` to `second`, added to `out`.
+  void build_tree(const VertexBounds& first, const VertexBounds& second, BuildScratch& scratch,
+                  PairTrees& out) const;
+  /// The trees that `--sub-intervals auto` chooses for `pair` (kMinSubIntervalGain).
+  PairTrees choose_pair_trees(std::uint32_t pair, BuildScratch& scratch) const;
   KeyframeTime time_of(const Ray& ray) const {
     return ray.has_own_time() ? animation_.locate(ray.time) : prepared_;
   }
@@ -178,8 +210,10 @@ class PrecomputedStrategy final : public Strategy {
 
   const Animation& animation_;
   BihConfig config_;
-  std::vector<BihTree> trees_;
-  std::vector<std::vector<SecondKeyframePlanes>> second_planes_;  // per pair, as its nodes
+  std::vector<BihTree> trees_;  // each pair's, by sub-interval, pair after pair
+  std::vector<std::vector<SecondKeyframePlanes>> second_planes_;  // per tree, as its nodes
+  std::vector<std::uint32_t> first_tree_;     // per pair: the index of its first tree
+  std::vector<std::uint32_t> sub_intervals_;  // per pair: how many trees serve it
   KeyframeTime prepared_;
   double setup_ms_ = 0.0;
   PairTreeSnapshot snapshot_;
@@ -190,7 +224,9 @@ class PrecomputedStrategy final : public Strategy {
 
 /// The statistics of the tree a BIH strategy uses for global time T (after prepare(T)): the
 /// frame's tree for eager, the fully expanded one for lazy (it expands the rest first), the
-/// pair's tree for precomputed. Nothing for strategies that are not BIHs.
+/// pair's tree for precomputed, or its sub-interval's, whose SAH cost is then given per ray
+/// that hits the box of all the pair's trees, so that it compares with one tree's over the
+/// pair. Nothing for strategies that are not BIHs.
 std::optional<TreeStats> bih_tree_stats(const Strategy& strategy, float time);
 
 }  // namespace bihrt
