@@ -44,10 +44,10 @@ TEST(BihStrategies, ClosedSphereMatchesBruteForce) {
 TEST(BihStrategies, LeafSizeOneAndLargeLeavesMatchBruteForce) {
   const Animation soup = test::make_triangle_soup(1500, 3, 0.1f, 5);
   BihConfig tiny_leaves;
-  tiny_leaves.max_leaf_size = 1;
+  tiny_leaves.max_leaf_size = tiny_leaves.sah_max_leaf_size = 1;
   expect_all_strategies_match(soup, {0.0f, 1.3f}, 2000, tiny_leaves);
   BihConfig big_leaves;
-  big_leaves.max_leaf_size = 32;
+  big_leaves.max_leaf_size = big_leaves.sah_max_leaf_size = 32;
   big_leaves.max_depth = 6;
   expect_all_strategies_match(soup, {0.7f, 2.0f}, 2000, big_leaves);
 }

@@ -433,29 +433,31 @@ TEST(CliStats, LeafSizeAndMaxDepthChangeTheTree) {
   const TempDir dir;
   for (const std::string name : {"eager", "lazy", "precomputed-sah"}) {
     SCOPED_TRACE(name);
+    // The SAH-built trees have a leaf size of their own.
+    const std::string leaf_flag = name == "precomputed-sah" ? "--sah-leaf-size" : "--leaf-size";
     const auto run_stats = [&](const std::string& leaf_size, const std::string& max_depth,
                                const std::string& max_cuts = "3") {
-      const CliRun run = run_cli(dir, {"stats", "builtin:doll", "--strategy", name, "--time", "1.5",
-                                       "--repeats", "1", "--json", "--leaf-size", leaf_size,
-                                       "--max-depth", max_depth, "--max-cuts", max_cuts});
+      const CliRun run = run_cli(
+          dir, {"stats", "builtin:doll", "--strategy", name, "--time", "1.5", "--repeats", "1",
+                "--json", leaf_flag, leaf_size, "--max-depth", max_depth, "--max-cuts", max_cuts});
       EXPECT_EQ(run.exit_code, 0) << run.err;
       return nlohmann::json::parse(run.out);
     };
     BihConfig small_leaves;
-    small_leaves.max_leaf_size = 2;
+    small_leaves.max_leaf_size = small_leaves.sah_max_leaf_size = 2;
     const nlohmann::json small = run_stats("2", "60");
     expect_describes(small, walk_tree_of(name, 1.5f, small_leaves));
     // --max-depth bounds the splits; empty-space cuts add levels above them, so the bound is
     // checked on the tree without cuts.
     BihConfig shallow;
-    shallow.max_leaf_size = 2;
+    shallow.max_leaf_size = shallow.sah_max_leaf_size = 2;
     shallow.max_depth = 7;
     shallow.cuts.max_cuts_per_node = 0;
     const nlohmann::json low = run_stats("2", "7", "0");
     expect_describes(low, walk_tree_of(name, 1.5f, shallow));
     EXPECT_LE(low.at("max_depth").get<std::size_t>(), 7u);
     EXPECT_LT(low.at("nodes").get<std::size_t>(), small.at("nodes").get<std::size_t>());
-    // Smaller leaves than the default 4: more of them.
+    // Smaller leaves than the defaults (4, and 8 for the SAH): more of them.
     EXPECT_GT(small.at("leaves").get<std::size_t>(),
               stats_json(dir, "builtin:doll", name, "1.5").at("leaves").get<std::size_t>());
   }

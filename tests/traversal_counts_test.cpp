@@ -22,7 +22,7 @@ Ray ray_from(Vec3 origin, Vec3 direction) {
 TEST(TraversalCounts, OneLeafTreeCountsOneNodeAndEveryTriangle) {
   const Animation cube = make_cube(2, {0.1f, 0.0f, 0.0f});
   BihConfig config;
-  config.max_leaf_size = 16;
+  config.max_leaf_size = config.sah_max_leaf_size = 16;
   for (const std::string_view name : kTreeStrategies) {
     auto strategy = make_strategy(name, cube, config);
     ASSERT_TRUE(strategy.ok()) << name;

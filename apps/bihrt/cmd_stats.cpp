@@ -100,9 +100,9 @@ void run_stats(const StatsOptions& options) {
   }
   std::printf("animation    %s: %zu triangles, %zu keyframes\n", loaded.label.c_str(),
               animation.triangle_count(), animation.keyframe_count());
-  std::printf("strategy     %s (leaf size <= %u, depth <= %u)\n",
+  std::printf("strategy     %s (leaf size <= %u, SAH-built trees <= %u, depth <= %u)\n",
               std::string(strategy->name()).c_str(), options.strategy.bih.max_leaf_size,
-              options.strategy.bih.max_depth);
+              options.strategy.bih.sah_max_leaf_size, options.strategy.bih.max_depth);
   if (&described != strategy.get())
     std::printf("tree of      %s, which served the last frame\n",
                 std::string(described.name()).c_str());

@@ -38,7 +38,16 @@ void add_strategy_options(CLI::App& command, StrategyOptions& options, bool with
         ->check(CLI::IsMember(all_strategy_names()))
         ->capture_default_str();
   }
-  command.add_option("--leaf-size", options.bih.max_leaf_size, "Most triangles in a BIH leaf")
+  command
+      .add_option("--leaf-size", options.bih.max_leaf_size,
+                  "Most triangles in a BIH leaf, in the trees built by the global heuristic "
+                  "(eager, lazy, refit, precomputed)")
+      ->check(CLI::Range(1u, 64u))
+      ->capture_default_str();
+  command
+      .add_option("--sah-leaf-size", options.bih.sah_max_leaf_size,
+                  "Most triangles in a leaf of the trees built once by the SAH (precomputed-sah, "
+                  "the still parts' tree), which makes one only where no split pays")
       ->check(CLI::Range(1u, 64u))
       ->capture_default_str();
   command

@@ -169,7 +169,7 @@ NodeTask root_task(std::span<const PrimRef> refs, const BBox& bounds) {
 
 NodeSplit split_node(std::span<PrimRef> refs, const NodeTask& task, const BihConfig& config,
                      const GlobalGrid& grid) {
-  if (task.size() <= config.max_leaf_size || task.depth >= config.max_depth) return leaf();
+  if (task.size() <= leaf_size_limit(config) || task.depth >= config.max_depth) return leaf();
   if (config.heuristic == SplitHeuristic::kSah) return split_sah(refs, task, config);
   return split_global(refs, task, grid);
 }

@@ -55,7 +55,7 @@ inline bool sah_keeps_leaf(float child_cost, float area, const NodeTask& task,
                            const BihConfig& config) {
   const float split_cost =
       config.sah_traversal_cost + (area > 0.0f ? child_cost / area : float(task.size()));
-  return split_cost >= float(task.size()) && task.size() <= 4 * config.max_leaf_size;
+  return split_cost >= float(task.size()) && task.size() <= 4 * config.sah_max_leaf_size;
 }
 
 /// Partitions the task's refs into those of bins below `first_right` and the rest.

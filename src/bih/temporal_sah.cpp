@@ -52,7 +52,7 @@ class TemporalSahSplitter {
   }
 
   TimedSplit operator()(std::span<PrimRef> refs, const TimedTask& task) const {
-    if (task.size() <= config_.max_leaf_size || task.depth >= config_.max_depth) return {};
+    if (task.size() <= config_.sah_max_leaf_size || task.depth >= config_.max_depth) return {};
     const BBox centers = detail::center_bounds(refs, task);
     Candidate best;
     for (int axis = 0; axis < 3; ++axis) {

@@ -41,8 +41,16 @@ enum class StillParts : std::uint8_t {
 inline constexpr std::uint32_t kAutoSubIntervals = 0;
 
 struct BihConfig {
-  /// A node with at most this many triangles becomes a leaf.
+  /// A node with at most this many triangles becomes a leaf (trees by the global heuristic:
+  /// the per-frame ones, and precomputed's).
   std::uint32_t max_leaf_size = 4;
+  /// The same for trees built by the SAH, once (precomputed-sah's, the still parts'): the SAH
+  /// makes a leaf of at most this many only where no split pays, and there bigger leaves
+  /// pay. Eight against four, in trace_bench (one thread, medians of 3 alternated runs): the
+  /// fairy's primary and occlusion rays 3-4% faster (its still tree), precomputed-sah's primary
+  /// rays 4-5% on the hand and Ben, within 3% either way on the rest. The per-frame trees were
+  /// slower with eight.
+  std::uint32_t sah_max_leaf_size = 8;
   /// Deepest level a node may sit at; a deeper node becomes a leaf whatever its size. Bounded by
   /// the traversal stack (kMaxTraversalDepth in traversal.hpp).
   std::uint32_t max_depth = 60;
@@ -68,5 +76,10 @@ struct BihConfig {
   std::uint32_t sub_intervals = 1;
   StillParts still_parts = StillParts::kAuto;
 };
+
+/// The leaf size limit of the trees `config` builds: max_leaf_size, or sah_max_leaf_size.
+inline std::uint32_t leaf_size_limit(const BihConfig& config) {
+  return config.heuristic == SplitHeuristic::kSah ? config.sah_max_leaf_size : config.max_leaf_size;
+}
 
 }  // namespace bihrt
