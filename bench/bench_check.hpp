@@ -29,4 +29,15 @@ inline int checked_exit_code() {
   return failed_checks().load(std::memory_order_relaxed) == 0 ? 0 : 1;
 }
 
+/// The main() of a benchmark program whose benchmarks `register_all` registers at run time:
+/// an argument Google Benchmark does not know is an error, and a failed check fails the run.
+inline int run_registered_benchmarks(int argc, char** argv, void (*register_all)()) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  register_all();
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return checked_exit_code();
+}
+
 }  // namespace bihrt::bench

@@ -194,13 +194,9 @@ void snapshot(benchmark::State& state, const std::string& name) {
   PairTreeSnapshot frozen;
   float time = 0.0f, taken = 0.0f;
   KeyframeTime at;
-  const auto triangles_at = [&](const KeyframeTime& when) {
-    return BlendedTriangles{precomputed.tree_at(when).prim_ids, anim.faces(),
-                            anim.pair_start(when.pair), anim.pair_end(when.pair), when.t};
-  };
   for (auto _ : state) {
     at = anim.locate(time);
-    frozen.take(precomputed.nodes_at(at), triangles_at(at), at);
+    frozen.take(precomputed.nodes_at(at), precomputed.triangles_at(at), at);
     benchmark::ClobberMemory();
     taken = time;
     time = time + kFrameStep > anim.duration() ? 0.0f : time + kFrameStep;
@@ -258,10 +254,5 @@ void register_all() {
 }  // namespace bihrt
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  bihrt::register_all();
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return bihrt::bench::checked_exit_code();
+  return bihrt::bench::run_registered_benchmarks(argc, argv, bihrt::register_all);
 }

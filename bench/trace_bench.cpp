@@ -266,9 +266,5 @@ void register_all() {
 }  // namespace bihrt
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  bihrt::register_all();
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return bihrt::bench::checked_exit_code();
+  return bihrt::bench::run_registered_benchmarks(argc, argv, bihrt::register_all);
 }

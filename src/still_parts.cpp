@@ -30,10 +30,14 @@ Hit nearer(const Hit& a, const Hit& b) {
   return b.t < a.t || (b.t == a.t && b.prim < a.prim) ? b : a;
 }
 
-/// Scratch of one thread's batch: the still part's answers, and the rays shortened to them.
+/// Scratch of one thread's batch: the still part's answers, and the rays passed on to the
+/// moving part (shortened to the still hits, or only those the still part leaves open, with
+/// their indices and answers).
 struct BatchScratch {
   std::vector<Hit> hits;
   std::vector<Ray> rays;
+  std::vector<std::uint32_t> open;
+  std::vector<std::uint8_t> occluded;
 };
 
 }  // namespace
@@ -158,19 +162,18 @@ void StillPartsApartStrategy::occluded_batch(std::span<const Ray> rays,
   // Only the rays the still part leaves open go on to the moving part, packed together so
   // that its packets are full (ambient occlusion rays near a still forest are mostly blocked).
   thread_local BatchScratch scratch;
-  thread_local std::vector<std::uint32_t> open;
-  thread_local std::vector<std::uint8_t> moving;
   scratch.rays.clear();
-  open.clear();
+  scratch.open.clear();
   for (std::size_t i = 0; i < rays.size(); ++i)
     if (!occluded[i]) {
-      open.push_back(static_cast<std::uint32_t>(i));
+      scratch.open.push_back(static_cast<std::uint32_t>(i));
       scratch.rays.push_back(rays[i]);
     }
-  if (open.empty()) return;
-  moving.resize(open.size());
-  inner_->occluded_batch(scratch.rays, moving);
-  for (std::size_t k = 0; k < open.size(); ++k) occluded[open[k]] = moving[k];
+  if (scratch.open.empty()) return;
+  scratch.occluded.resize(scratch.open.size());
+  inner_->occluded_batch(scratch.rays, scratch.occluded);
+  for (std::size_t k = 0; k < scratch.open.size(); ++k)
+    occluded[scratch.open[k]] = scratch.occluded[k];
 }
 
 TraversalCounts StillPartsApartStrategy::count_traversal(std::span<const Ray> rays) const {

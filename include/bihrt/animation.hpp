@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <bit>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -25,6 +26,12 @@ struct KeyframeTime {
   std::uint32_t pair = 0;
   float t = 0.0f;
 };
+
+/// Whether two keyframe times are the same pair and the same local time to the bit: what makes
+/// one blend of a pair serve both.
+inline bool identical(const KeyframeTime& a, const KeyframeTime& b) {
+  return a.pair == b.pair && std::bit_cast<std::uint32_t>(a.t) == std::bit_cast<std::uint32_t>(b.t);
+}
 
 /// How far vertices travel between successive keyframes, as fractions of the diagonal of the
 /// union of all keyframes' bounds.

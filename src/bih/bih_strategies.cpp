@@ -329,9 +329,7 @@ void PrecomputedStrategy::trace_batch(std::span<const Ray> rays, std::span<Answe
     else
       trace(nodes_at(at), tree.bounds, triangles_at(at), run, out);
     // Only rays at the prepared time could use a snapshot (not those of an open shutter).
-    if (at.pair != prepared_.pair ||
-        std::bit_cast<std::uint32_t>(at.t) != std::bit_cast<std::uint32_t>(prepared_.t))
-      return;
+    if (!identical(at, prepared_)) return;
     const auto hits = static_cast<std::size_t>(std::count_if(out.begin(), out.end(), is_hit));
     hits_at_prepared_time_.fetch_add(hits, std::memory_order_relaxed);
   });

@@ -2,8 +2,6 @@
 
 #include <tbb/parallel_for.h>
 
-#include <bit>
-
 namespace bihrt {
 
 namespace {
@@ -51,11 +49,6 @@ void PairTreeSnapshot::blend_triangles(const BlendedTriangles& triangles) {
     const Face& face = triangles.faces[triangles.prim_ids[slot]];
     triangles_[slot] = {vertices_[face[0]], vertices_[face[1]], vertices_[face[2]]};
   });
-}
-
-bool PairTreeSnapshot::holds(const KeyframeTime& at) const {
-  return at_.pair == at.pair &&
-         std::bit_cast<std::uint32_t>(at_.t) == std::bit_cast<std::uint32_t>(at.t);
 }
 
 }  // namespace bihrt

@@ -166,6 +166,8 @@ class PrecomputedStrategy final : public Strategy {
     const TreeTime tree = tree_time(at);
     return {trees_[tree.tree], second_planes_[tree.tree], tree.t};
   }
+  /// The leaf triangles of the tree of `at`, blended between the pair's keyframes to at.t.
+  BlendedTriangles triangles_at(const KeyframeTime& at) const;
   /// How many trees serve keyframe pair `pair`, each over an equal sub-interval of it.
   std::uint32_t sub_intervals(std::uint32_t pair) const { return sub_intervals_[pair]; }
   /// The box of all the trees of pair `pair`.
@@ -197,7 +199,6 @@ class PrecomputedStrategy final : public Strategy {
   KeyframeTime time_of(const Ray& ray) const {
     return ray.has_own_time() ? animation_.locate(ray.time) : prepared_;
   }
-  BlendedTriangles triangles_at(const KeyframeTime& at) const;
   /// Traces a batch run by run of one time, each through the snapshot where it holds that
   /// time, and counts the answers at the prepared time that did a hit's work (is_hit).
   template <class Answer, class TraceRun, class IsHit>

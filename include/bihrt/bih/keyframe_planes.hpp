@@ -13,7 +13,6 @@
 
 #include <cmath>
 #include <cstdint>
-#include <limits>
 #include <span>
 #include <vector>
 
@@ -43,20 +42,11 @@ namespace detail {
 // blend and of any vertex blend it bounds: both are (1-t) x + t y in floats, each off by at
 // most (|(1-t) x| + |t y|) ulps of a unit, and a vertex's error beyond the plane's magnitudes
 // is covered by its distance below the plane (4 ulps of |x| + |y| cover both, and the addition).
-inline float blend_plane_unchecked(float first, float second, float t, float outwards) {
+inline float blend_plane(float first, float second, float t, float outwards) {
+  if (!std::isfinite(first)) return first;  // a cut's empty side, infinite at both keyframes
   constexpr float kPad = 4.0f * 1.1920929e-7f;
   const float blended = (1.0f - t) * first + t * second;
   return blended + outwards * ((std::fabs(first) + std::fabs(second)) * kPad);
-}
-inline float blend_plane(float first, float second, float t, float outwards) {
-  if (!std::isfinite(first)) return first;  // a cut's empty side, infinite at both keyframes
-  return blend_plane_unchecked(first, second, t, outwards);
-}
-/// blend_plane() without its branch, for a pass over every node (leaves' payloads give
-/// garbage, which the caller drops).
-inline float blend_plane_selected(float first, float second, float t, float outwards) {
-  const float blended = blend_plane_unchecked(first, second, t, outwards);
-  return std::fabs(first) < std::numeric_limits<float>::infinity() ? blended : first;
 }
 
 }  // namespace detail

@@ -32,7 +32,7 @@ class PairTreeSnapshot {
   /// Forgets the snapshot (it holds no time until the next take()).
   void clear() { at_ = {kNoPair, 0.0f}; }
   /// Whether the snapshot is of pair at.pair at local time at.t, bit for bit.
-  bool holds(const KeyframeTime& at) const;
+  bool holds(const KeyframeTime& at) const { return identical(at_, at); }
 
   /// The frozen nodes, indexed as the pair tree's (a node source for traversal).
   const BihTree& nodes() const { return tree_; }
