@@ -295,6 +295,12 @@ void AutoStrategy::intersect_batch(std::span<const Ray> rays, std::span<Hit> hit
   serving_->intersect_batch(rays, hits);
 }
 
+void AutoStrategy::intersect_batch_with(const StillPart& still, std::span<const Ray> rays,
+                                        std::span<Hit> hits) const {
+  const BatchTimer timer(tally_, rays.size());
+  serving_->intersect_batch_with(still, rays, hits);
+}
+
 void AutoStrategy::occluded_batch(std::span<const Ray> rays,
                                   std::span<std::uint8_t> occluded) const {
   const BatchTimer timer(tally_, rays.size());

@@ -10,7 +10,6 @@
 #include "bihrt/bih/empty_space_cuts.hpp"
 #include "bihrt/bih/prim_ref.hpp"
 #include "bihrt/bih/traversal_counts.hpp"
-#include "bihrt/next_float.hpp"
 
 namespace bihrt {
 
@@ -22,19 +21,9 @@ bool same_bits(const Vec3& a, const Vec3& b) {
          std::bit_cast<std::uint32_t>(a.z) == std::bit_cast<std::uint32_t>(b.z);
 }
 
-/// The nearer of two hits of one ray, the lower triangle index on a tie: what one structure
-/// over both parts would have answered.
-Hit nearer(const Hit& a, const Hit& b) {
-  if (!b.found()) return a;
-  if (!a.found()) return b;
-  return b.t < a.t || (b.t == a.t && b.prim < a.prim) ? b : a;
-}
-
-/// Scratch of one thread's batch: the still part's answers, and the rays passed on to the
-/// moving part (shortened to the still hits, or only those the still part leaves open, with
-/// their indices and answers).
-struct BatchScratch {
-  std::vector<Hit> hits;
+/// Scratch of one thread's occlusion batch: the rays the still part leaves open, their
+/// indices, and the moving part's answers.
+struct OpenRays {
   std::vector<Ray> rays;
   std::vector<std::uint32_t> open;
   std::vector<std::uint8_t> occluded;
@@ -122,6 +111,8 @@ StillPartsApartStrategy::StillPartsApartStrategy(const Animation& animation,
   add_empty_space_cuts(still_tree_, still_vertices_, config.cuts, cut_scratch);
   still_tree_.nodes.resize(still_tree_.node_slots);
   still_tree_.nodes.shrink_to_fit();
+  is_still_.assign(animation.triangle_count(), 0);
+  for (const std::uint32_t prim : still) is_still_[prim] = 1;
   still_build_ms_ =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
@@ -143,17 +134,7 @@ bool StillPartsApartStrategy::occluded(const Ray& ray) const {
 
 void StillPartsApartStrategy::intersect_batch(std::span<const Ray> rays,
                                               std::span<Hit> hits) const {
-  thread_local BatchScratch scratch;
-  scratch.hits.resize(rays.size());
-  intersect_triangles_batch(still_tree_, still_tree_.bounds, still_triangles(), rays, scratch.hits);
-  // The moving part need look no farther than the still part's hit; up to and including its
-  // t, so that a tie there still goes to the lower index.
-  scratch.rays.assign(rays.begin(), rays.end());
-  for (std::size_t i = 0; i < rays.size(); ++i)
-    if (scratch.hits[i].found()) scratch.rays[i].tmax = next_float_up(scratch.hits[i].t);
-  inner_->intersect_batch(scratch.rays, hits);
-  for (std::size_t i = 0; i < rays.size(); ++i)
-    hits[i] = nearer(scratch.hits[i], moving_hit(hits[i]));
+  inner_->intersect_batch_with(still_part(), rays, hits);
 }
 
 void StillPartsApartStrategy::occluded_batch(std::span<const Ray> rays,
@@ -161,7 +142,7 @@ void StillPartsApartStrategy::occluded_batch(std::span<const Ray> rays,
   occluded_triangles_batch(still_tree_, still_tree_.bounds, still_triangles(), rays, occluded);
   // Only the rays the still part leaves open go on to the moving part, packed together so
   // that its packets are full (ambient occlusion rays near a still forest are mostly blocked).
-  thread_local BatchScratch scratch;
+  thread_local OpenRays scratch;
   scratch.rays.clear();
   scratch.open.clear();
   for (std::size_t i = 0; i < rays.size(); ++i)
@@ -187,7 +168,7 @@ TraversalCounts StillPartsApartStrategy::count_traversal(std::span<const Ray> ra
 
 std::size_t StillPartsApartStrategy::memory_bytes() const {
   return inner_->memory_bytes() + still_tree_.memory_bytes() +
-         still_vertices_.size() * sizeof(TriangleVertices);
+         still_vertices_.size() * sizeof(TriangleVertices) + is_still_.size();
 }
 
 }  // namespace bihrt

@@ -1,6 +1,11 @@
 #include "bihrt/strategy.hpp"
 
 #include <cassert>
+#include <vector>
+
+#include "bihrt/bih/batch_trace.hpp"
+#include "bihrt/next_float.hpp"
+#include "bihrt/still_part.hpp"
 
 namespace bihrt {
 
@@ -12,6 +17,30 @@ void Strategy::intersect_batch(std::span<const Ray> rays, std::span<Hit> hits) c
 void Strategy::occluded_batch(std::span<const Ray> rays, std::span<std::uint8_t> occluded) const {
   assert(rays.size() == occluded.size());
   for (std::size_t i = 0; i < rays.size(); ++i) occluded[i] = this->occluded(rays[i]) ? 1 : 0;
+}
+
+void Strategy::intersect_batch_with(const StillPart& still, std::span<const Ray> rays,
+                                    std::span<Hit> hits) const {
+  assert(rays.size() == hits.size());
+  struct Scratch {
+    std::vector<Hit> still_hits;
+    std::vector<Ray> rays;
+  };
+  thread_local Scratch scratch;
+  scratch.still_hits.resize(rays.size());
+  intersect_triangles_batch(still.tree, still.tree.bounds, still.triangles, rays,
+                            std::span<Hit>(scratch.still_hits));
+  // Up to and including the still hit's t, so that a tie there still goes to the lower index.
+  scratch.rays.assign(rays.begin(), rays.end());
+  for (std::size_t i = 0; i < rays.size(); ++i)
+    if (scratch.still_hits[i].found())
+      scratch.rays[i].tmax = next_float_up(scratch.still_hits[i].t);
+  intersect_batch(scratch.rays, hits);
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    Hit own = hits[i];
+    if (own.found()) own.prim = still.moving_names[own.prim];
+    hits[i] = nearer(scratch.still_hits[i], own);
+  }
 }
 
 }  // namespace bihrt

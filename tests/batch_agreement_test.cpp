@@ -211,6 +211,24 @@ TEST(BatchAgreement, EveryTreeStrategyOnEveryPathGivesTheScalarAnswers) {
   }
 }
 
+TEST(BatchAgreement, StillPartsApartOnEveryPathGiveTheScalarAnswers) {
+  // The batches trace the still tree and the moving part's in the same packets; the single
+  // rays trace them one after the other, through the strategy's own single-ray calls.
+  const Animation mixed = test::make_mostly_still(4);
+  BihConfig apart;
+  apart.still_parts = StillParts::kApart;
+  for (const float time : {0.0f, 1.7f}) {
+    std::vector<RaySet> sets = ray_sets(mixed, time);
+    sets.push_back({"ties between the parts", test::make_tie_rays(mixed), 40});
+    for (std::string_view name : kTreeStrategies) {
+      auto strategy = make_strategy(name, mixed, apart);
+      ASSERT_TRUE(strategy) << strategy.error().message;
+      (*strategy)->prepare(time);
+      expect_every_path_matches_scalar(**strategy, sets);
+    }
+  }
+}
+
 TEST(BatchAgreement, KeyframePairTreesOnEveryPathWithTimesMixedInEveryPacket) {
   const Animation soup = test::make_triangle_soup(3000, 5, 0.2f, 33);
   const Animation sphere = test::make_sphere(24, 32, 1.0f, 4);

@@ -5,6 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <memory>
+#include <string>
+#include <vector>
+
 #include "bihrt/brute_force.hpp"
 #include "bihrt/strategies.hpp"
 #include "strategy_checks.hpp"
@@ -13,38 +17,12 @@
 namespace bihrt {
 namespace {
 
-/// A still sphere (triangles 0..n-1) with a moving soup after it, and one moving triangle that
-/// lies exactly on a still one at keyframe 0 (a tie the lower, still index must win).
-Animation make_mostly_still(std::size_t keyframes) {
-  const Animation sphere = test::make_sphere(12, 16);
-  const Animation soup = test::make_triangle_soup(60, keyframes, 0.3f, 11);
-  std::vector<Face> faces(sphere.faces().begin(), sphere.faces().end());
-  std::vector<std::vector<Vec3>> positions(keyframes);
-  for (std::size_t k = 0; k < keyframes; ++k)
-    positions[k].assign(sphere.keyframe(0).begin(), sphere.keyframe(0).end());
-  const auto offset = static_cast<std::uint32_t>(sphere.vertex_count());
-  for (const Face& f : soup.faces()) faces.push_back({f[0] + offset, f[1] + offset, f[2] + offset});
-  for (std::size_t k = 0; k < keyframes; ++k)
-    positions[k].insert(positions[k].end(), soup.keyframe(k).begin(), soup.keyframe(k).end());
-  // The copy of still triangle 0: its own vertices, equal to the still ones at keyframe 0 and
-  // moving away after.
-  const Face& first = sphere.faces()[0];
-  const auto copy = static_cast<std::uint32_t>(positions[0].size());
-  for (std::size_t k = 0; k < keyframes; ++k)
-    for (int c = 0; c < 3; ++c)
-      positions[k].push_back(sphere.keyframe(0)[first[c]] + Vec3{0.0f, 0.0f, 0.05f * float(k)});
-  faces.push_back({copy, copy + 1, copy + 2});
-  auto animation = Animation::create(std::move(faces), std::move(positions));
-  EXPECT_TRUE(animation) << animation.error().message;
-  return std::move(animation).value();
-}
-
 TEST(StillParts, TheStillTrianglesAreThoseWhoseVerticesNeverMove) {
-  const Animation mixed = make_mostly_still(3);
+  const Animation mixed = test::make_mostly_still(3);
   const std::size_t sphere = test::make_sphere(12, 16).triangle_count();
   const std::vector<std::uint32_t> still = still_triangles(mixed);
   ASSERT_EQ(still.size(), sphere);
-  for (std::size_t i = 0; i < still.size(); ++i) EXPECT_EQ(still[i], i);
+  for (std::size_t i = 0; i < still.size(); ++i) EXPECT_EQ(still[i], i + 1);  // after the copy
   // One keyframe: a still mesh, which has no moving part to set apart.
   EXPECT_TRUE(still_triangles(test::make_cube(1)).empty());
   // All moving: none still.
@@ -52,7 +30,7 @@ TEST(StillParts, TheStillTrianglesAreThoseWhoseVerticesNeverMove) {
 }
 
 TEST(StillParts, TheMovingPartKeepsItsTrianglesAndOnlyTheirVertices) {
-  const Animation mixed = make_mostly_still(4);
+  const Animation mixed = test::make_mostly_still(4);
   const std::vector<std::uint32_t> still = still_triangles(mixed);
   auto part = moving_part(mixed, still);
   ASSERT_TRUE(part) << part.error().message;
@@ -73,21 +51,16 @@ TEST(StillParts, TheMovingPartKeepsItsTrianglesAndOnlyTheirVertices) {
 }
 
 TEST(StillParts, EveryStrategyApartGivesBruteForcesHitsOverTheWholeMesh) {
-  const Animation mixed = make_mostly_still(4);
+  const Animation mixed = test::make_mostly_still(4);
   BihConfig apart;
   apart.still_parts = StillParts::kApart;
   BruteForceStrategy reference(mixed);
   for (const float time : {0.0f, 1.4f, 3.0f}) {
     reference.prepare(time);
     std::vector<Ray> rays = test::make_test_rays(mixed, time, 2000, 3);
-    // The tie: rays through the still triangle 0 and its moving copy, which coincide at T = 0.
-    const Face& f = mixed.faces()[0];
-    const Vec3 centre =
-        (mixed.keyframe(0)[f[0]] + mixed.keyframe(0)[f[1]] + mixed.keyframe(0)[f[2]]) *
-        (1.0f / 3.0f);
-    for (int i = 0; i < 20; ++i)
-      rays.push_back(
-          Ray{Vec3{0.0f, 0.0f, 0.0f}, centre * (1.0f + 0.001f * float(i)), 0.0f, kInfinity});
+    // The ties: rays through still triangles and their moving copies, which coincide at T = 0.
+    const std::vector<Ray> ties = test::make_tie_rays(mixed);
+    rays.insert(rays.end(), ties.begin(), ties.end());
     const test::Answers want = test::answers_of(reference, rays);
     std::size_t hits = 0;
     for (const Hit& hit : want.hits) hits += hit.found();
@@ -104,8 +77,32 @@ TEST(StillParts, EveryStrategyApartGivesBruteForcesHitsOverTheWholeMesh) {
   }
 }
 
+TEST(StillParts, AStrategyWithoutPacketsOverTheMovingPartTracesThemOneAfterTheOther) {
+  // Brute force keeps Strategy's own intersect_batch_with: the still tree's batch, then its
+  // own, each ray shortened to its still hit.
+  const Animation mixed = test::make_mostly_still(4);
+  const std::vector<std::uint32_t> still = still_triangles(mixed);
+  auto part = moving_part(mixed, still);
+  ASSERT_TRUE(part) << part.error().message;
+  auto moving = std::make_unique<MovingPart>(std::move(part).value());
+  auto inner = std::make_unique<BruteForceStrategy>(moving->animation);
+  StillPartsApartStrategy apart(mixed, still, std::move(moving), std::move(inner), BihConfig{});
+  BruteForceStrategy reference(mixed);
+  for (const float time : {0.0f, 2.5f}) {
+    reference.prepare(time);
+    apart.prepare(time);
+    std::vector<Ray> rays = test::make_test_rays(mixed, time, 1000, 17);
+    const std::vector<Ray> ties = test::make_tie_rays(mixed);
+    rays.insert(rays.end(), ties.begin(), ties.end());
+    std::string first;
+    EXPECT_EQ(test::count_differences_from(apart, test::answers_of(reference, rays), rays, first),
+              0u)
+        << "at T=" << time << ": " << first;
+  }
+}
+
 TEST(StillParts, RaysAtTheirOwnTimesSeeBothParts) {
-  const Animation mixed = make_mostly_still(4);
+  const Animation mixed = test::make_mostly_still(4);
   BihConfig apart;
   apart.still_parts = StillParts::kApart;
   std::vector<Ray> rays = test::make_test_rays(mixed, 1.0f, 1500, 9);
@@ -126,7 +123,7 @@ TEST(StillParts, RaysAtTheirOwnTimesSeeBothParts) {
 }
 
 TEST(StillParts, AutoSetsApartOnlyAMostlyStillMeshAndTheFrameRebuildsOnlyWhatMoves) {
-  const Animation mixed = make_mostly_still(3);  // the sphere still, 61 triangles moving
+  const Animation mixed = test::make_mostly_still(3);  // the sphere still, 62 triangles moving
   const Animation moving = test::make_triangle_soup(200, 3, 0.3f, 5);
   auto apart = make_strategy("eager", mixed);
   BihConfig whole;

@@ -90,6 +90,46 @@ Animation make_triangle_soup(std::size_t count, std::size_t keyframes, float mot
   return must(Animation::create(std::move(faces), std::move(frames)));
 }
 
+Animation make_mostly_still(std::size_t keyframes) {
+  const Animation sphere = make_sphere(12, 16);
+  const Animation soup = make_triangle_soup(60, keyframes, 0.3f, 11);
+  std::vector<std::vector<Vec3>> positions(keyframes);
+  for (std::size_t k = 0; k < keyframes; ++k)
+    positions[k].assign(sphere.keyframe(0).begin(), sphere.keyframe(0).end());
+  // A moving copy of still triangle `of`: its own vertices, equal to the still ones at
+  // keyframe 0 and moving away after.
+  const auto moving_copy = [&](std::uint32_t of) {
+    const Face& still = sphere.faces()[of];
+    const auto first = static_cast<std::uint32_t>(positions[0].size());
+    for (std::size_t k = 0; k < keyframes; ++k)
+      for (int c = 0; c < 3; ++c)
+        positions[k].push_back(sphere.keyframe(0)[still[c]] + Vec3{0.0f, 0.0f, 0.05f * float(k)});
+    return Face{first, first + 1, first + 2};
+  };
+  std::vector<Face> faces = {moving_copy(7)};
+  faces.insert(faces.end(), sphere.faces().begin(), sphere.faces().end());
+  const auto offset = static_cast<std::uint32_t>(positions[0].size());
+  for (const Face& f : soup.faces()) faces.push_back({f[0] + offset, f[1] + offset, f[2] + offset});
+  for (std::size_t k = 0; k < keyframes; ++k)
+    positions[k].insert(positions[k].end(), soup.keyframe(k).begin(), soup.keyframe(k).end());
+  faces.push_back(moving_copy(100));  // still index 101: between the copy's own two names
+  return must(Animation::create(std::move(faces), std::move(positions)));
+}
+
+std::vector<Ray> make_tie_rays(const Animation& mostly_still) {
+  std::vector<Ray> rays;
+  for (const Face& f : {mostly_still.faces().front(), mostly_still.faces().back()}) {
+    const auto p = mostly_still.keyframe(0);
+    const Vec3 centre = (p[f[0]] + p[f[1]] + p[f[2]]) * (1.0f / 3.0f);
+    for (int i = 0; i < 20; ++i)
+      rays.push_back(
+          Ray{Vec3{0.0f, 0.0f, 0.0f},
+              centre * (1.0f + 0.001f * float(i)) + Vec3{0.0f, 0.002f * float(i % 3), 0.0f}, 0.0f,
+              kInfinity});
+  }
+  return rays;
+}
+
 Animation make_flying_triangles(std::size_t count, std::size_t keyframes, float distance,
                                 std::uint32_t seed) {
   std::mt19937 rng(seed);

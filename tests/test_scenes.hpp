@@ -27,6 +27,19 @@ Animation make_triangle_soup(std::size_t count, std::size_t keyframes, float mot
 Animation make_flying_triangles(std::size_t count, std::size_t keyframes, float distance,
                                 std::uint32_t seed);
 
+/// A still sphere of radius 1 at the origin with moving triangles around it, for the still
+/// parts apart (still_parts.hpp): triangle 0 moves, the sphere's triangles follow, then a moving
+/// soup of 60, and a last moving triangle. The first and the last one each lie exactly on a
+/// still triangle at keyframe 0 and move away after it: ties that the lower index must win,
+/// the moving one's in the first case and the still one's in the second. The last one's index
+/// in the moving part alone (61) is below the still triangle's (101), so a tie decided by it
+/// goes the wrong way.
+Animation make_mostly_still(std::size_t keyframes);
+
+/// Rays from the origin through (and around) the centres of the first and the last triangle of
+/// make_mostly_still() at keyframe 0: the ties between the still and the moving part.
+std::vector<Ray> make_tie_rays(const Animation& mostly_still);
+
 /// A mix of rays against `bounds`: from outside towards the box, starting inside it, aimed at
 /// vertices and edge midpoints of the given positions, and axis-parallel ones.
 std::vector<Ray> make_test_rays(const Animation& animation, float time, std::size_t count,

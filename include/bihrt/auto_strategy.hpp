@@ -153,6 +153,8 @@ class AutoStrategy final : public Strategy {
   Hit intersect(const Ray& ray) const override { return serving_->intersect(ray); }
   bool occluded(const Ray& ray) const override { return serving_->occluded(ray); }
   void intersect_batch(std::span<const Ray> rays, std::span<Hit> hits) const override;
+  void intersect_batch_with(const StillPart& still, std::span<const Ray> rays,
+                            std::span<Hit> hits) const override;
   void occluded_batch(std::span<const Ray> rays, std::span<std::uint8_t> occluded) const override;
   FrameCounters frame_counters() const override { return serving_->frame_counters(); }
   TraversalCounts count_traversal(std::span<const Ray> rays) const override {

@@ -3,6 +3,9 @@
 // once, with SAH splits since it is built once; the per-frame strategy sees only the moving
 // ones. Both are traced as one scene: a ray's answer is the nearer of the two, ties going to
 // the lower triangle index as everywhere else, so the hits are the whole mesh's to the bit.
+// The BIH strategies trace a batch's primary rays through both trees in the same packets
+// (still_part.hpp); an occlusion batch goes through the still tree first, and only the rays it
+// leaves open go on to the moving part.
 #pragma once
 
 #include <cstdint>
@@ -15,6 +18,7 @@
 #include "bihrt/bih/bih_tree.hpp"
 #include "bihrt/bih/triangle_leaf.hpp"
 #include "bihrt/result.hpp"
+#include "bihrt/still_part.hpp"
 #include "bihrt/strategy.hpp"
 
 namespace bihrt {
@@ -60,6 +64,9 @@ class StillPartsApartStrategy final : public Strategy {
 
  private:
   GatheredTriangles still_triangles() const { return {still_tree_.prim_ids, still_vertices_}; }
+  StillPart still_part() const {
+    return {still_tree_, still_triangles(), moving_->prims, is_still_};
+  }
   /// The moving part's answer with its triangle named in the whole animation.
   Hit moving_hit(Hit hit) const;
 
@@ -67,6 +74,7 @@ class StillPartsApartStrategy final : public Strategy {
   std::unique_ptr<Strategy> inner_;
   BihTree still_tree_;
   std::vector<TriangleVertices> still_vertices_;  // in the still tree's slot order
+  std::vector<std::uint8_t> is_still_;            // per triangle of the whole mesh
   double still_build_ms_ = 0.0;
 };
 

@@ -19,6 +19,8 @@
 
 namespace bihrt {
 
+struct StillPart;  // still_part.hpp
+
 /// What a strategy did for the current frame, read after the frame's rays are traced.
 struct FrameCounters {
   std::size_t nodes_built = 0;      ///< nodes constructed for this frame (lazy: only those reached)
@@ -68,6 +70,14 @@ class Strategy {
   /// Batch forms, for implementations that trace packets. The defaults loop over the rays.
   virtual void intersect_batch(std::span<const Ray> rays, std::span<Hit> hits) const;
   virtual void occluded_batch(std::span<const Ray> rays, std::span<std::uint8_t> occluded) const;
+
+  /// intersect_batch over this strategy's triangles and the still ones of `still` as one scene,
+  /// for a strategy over an animation's moving part (still_parts.hpp): the hits name the whole
+  /// mesh's triangles. The default traces the still tree's batch and then this strategy's,
+  /// each ray looking no farther than its still hit; the BIH strategies trace both trees in the
+  /// same packets instead.
+  virtual void intersect_batch_with(const StillPart& still, std::span<const Ray> rays,
+                                    std::span<Hit> hits) const;
 
   /// Traces `rays` one at a time, as intersect() does, counting the nodes each visits and the
   /// triangles each tests (the bench's "nodes/ray" and "tris/ray"). For measurement, not for

@@ -40,6 +40,11 @@ void EagerStrategy::intersect_batch(std::span<const Ray> rays, std::span<Hit> hi
   intersect_triangles_batch(tree_, tree_.bounds, gathered_triangles(), rays, hits);
 }
 
+void EagerStrategy::intersect_batch_with(const StillPart& still, std::span<const Ray> rays,
+                                         std::span<Hit> hits) const {
+  intersect_triangles_batch(still, tree_, tree_.bounds, gathered_triangles(), rays, hits);
+}
+
 void EagerStrategy::occluded_batch(std::span<const Ray> rays,
                                    std::span<std::uint8_t> occluded) const {
   occluded_triangles_batch(tree_, tree_.bounds, gathered_triangles(), rays, occluded);
@@ -116,6 +121,11 @@ bool LazyStrategy::occluded(const Ray& ray) const {
 
 void LazyStrategy::intersect_batch(std::span<const Ray> rays, std::span<Hit> hits) const {
   intersect_triangles_batch(tree_, tree_.bounds(), gathered_triangles(), rays, hits);
+}
+
+void LazyStrategy::intersect_batch_with(const StillPart& still, std::span<const Ray> rays,
+                                        std::span<Hit> hits) const {
+  intersect_triangles_batch(still, tree_, tree_.bounds(), gathered_triangles(), rays, hits);
 }
 
 void LazyStrategy::occluded_batch(std::span<const Ray> rays,
@@ -342,6 +352,17 @@ void PrecomputedStrategy::intersect_batch(std::span<const Ray> rays, std::span<H
         intersect_triangles_batch(nodes, bounds, triangles, run, out);
       },
       [](const Hit& hit) { return hit.found(); });
+}
+
+void PrecomputedStrategy::intersect_batch_with(const StillPart& still, std::span<const Ray> rays,
+                                               std::span<Hit> hits) const {
+  trace_batch(
+      rays, hits,
+      [&](const auto& nodes, const BBox& bounds, const auto& triangles, auto run, auto out) {
+        intersect_triangles_batch(still, nodes, bounds, triangles, run, out);
+      },
+      // Only hits in the pair tree say what its snapshot would save.
+      [&](const Hit& hit) { return hit.found() && !still.is_still[hit.prim]; });
 }
 
 void PrecomputedStrategy::occluded_batch(std::span<const Ray> rays,

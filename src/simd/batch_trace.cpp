@@ -42,6 +42,19 @@ void intersect_triangles_batch(const Nodes& nodes, const BBox& bounds, const Tri
 }
 
 template <class Nodes, class Triangles>
+void intersect_triangles_batch(const StillPart& still, const Nodes& nodes, const BBox& bounds,
+                               const Triangles& triangles, std::span<const Ray> rays,
+                               std::span<Hit> hits) {
+  assert(rays.size() == hits.size());
+  on_active_path(
+      [&]<class L>() { simd::intersect_packets<L>(still, nodes, bounds, triangles, rays, hits); },
+      [&] {
+        for (std::size_t i = 0; i < rays.size(); ++i)
+          hits[i] = intersect_after_still(still, nodes, bounds, triangles, rays[i]);
+      });
+}
+
+template <class Nodes, class Triangles>
 void occluded_triangles_batch(const Nodes& nodes, const BBox& bounds, const Triangles& triangles,
                               std::span<const Ray> rays, std::span<std::uint8_t> occluded) {
   assert(rays.size() == occluded.size());
@@ -53,10 +66,12 @@ void occluded_triangles_batch(const Nodes& nodes, const BBox& bounds, const Tria
       });
 }
 
-#define BIHRT_INSTANTIATE_BATCH_TRACE(Nodes, Triangles)                                \
-  template void intersect_triangles_batch(const Nodes&, const BBox&, const Triangles&, \
-                                          std::span<const Ray>, std::span<Hit>);       \
-  template void occluded_triangles_batch(const Nodes&, const BBox&, const Triangles&,  \
+#define BIHRT_INSTANTIATE_BATCH_TRACE(Nodes, Triangles)                                            \
+  template void intersect_triangles_batch(const Nodes&, const BBox&, const Triangles&,             \
+                                          std::span<const Ray>, std::span<Hit>);                   \
+  template void intersect_triangles_batch(const StillPart&, const Nodes&, const BBox&,             \
+                                          const Triangles&, std::span<const Ray>, std::span<Hit>); \
+  template void occluded_triangles_batch(const Nodes&, const BBox&, const Triangles&,              \
                                          std::span<const Ray>, std::span<std::uint8_t>);
 BIHRT_FOR_EACH_TRACED_TREE(BIHRT_INSTANTIATE_BATCH_TRACE)
 

@@ -13,6 +13,7 @@
 #include "bihrt/bih/lazy_bih.hpp"
 #include "bihrt/bih/triangle_leaf.hpp"
 #include "bihrt/ray.hpp"
+#include "bihrt/still_part.hpp"
 
 /// The (node source, leaf triangles) pairs that the strategies trace in batches: eager and
 /// refit, lazy, and the precomputed keyframe-pair trees.
@@ -31,15 +32,22 @@ void intersect_packets(const Nodes& nodes, const BBox& bounds, const Triangles& 
                        std::span<const Ray> rays, std::span<Hit> hits);
 
 template <class L, class Nodes, class Triangles>
+void intersect_packets(const StillPart& still, const Nodes& nodes, const BBox& bounds,
+                       const Triangles& triangles, std::span<const Ray> rays, std::span<Hit> hits);
+
+template <class L, class Nodes, class Triangles>
 void occluded_packets(const Nodes& nodes, const BBox& bounds, const Triangles& triangles,
                       std::span<const Ray> rays, std::span<std::uint8_t> occluded);
 
 }  // namespace bihrt::simd
 
-/// Explicit instantiations of both kernels for lane type L and one traced tree; an ISA's
+/// Explicit instantiations of the kernels for lane type L and one traced tree; an ISA's
 /// translation unit applies it to BIHRT_FOR_EACH_TRACED_TREE.
-#define BIHRT_INSTANTIATE_PACKET_KERNELS_FOR(L, Nodes, Triangles)                         \
-  template void intersect_packets<L, Nodes, Triangles>(                                   \
-      const Nodes&, const BBox&, const Triangles&, std::span<const Ray>, std::span<Hit>); \
-  template void occluded_packets<L, Nodes, Triangles>(                                    \
+#define BIHRT_INSTANTIATE_PACKET_KERNELS_FOR(L, Nodes, Triangles)                             \
+  template void intersect_packets<L, Nodes, Triangles>(                                       \
+      const Nodes&, const BBox&, const Triangles&, std::span<const Ray>, std::span<Hit>);     \
+  template void intersect_packets<L, Nodes, Triangles>(const StillPart&, const Nodes&,        \
+                                                       const BBox&, const Triangles&,         \
+                                                       std::span<const Ray>, std::span<Hit>); \
+  template void occluded_packets<L, Nodes, Triangles>(                                        \
       const Nodes&, const BBox&, const Triangles&, std::span<const Ray>, std::span<std::uint8_t>);

@@ -9,6 +9,10 @@
 // active lanes at once (the watertight test of watertight.hpp), once per shear axis the
 // packet's lanes use.
 //
+// A packet may trace a scene of two trees, one after the other (a still part's and a
+// strategy's own, still_part.hpp): its lanes go on to the second with their nearest hits so
+// far, as a single traversal would carry them from one subtree to the next.
+//
 // Exactness: every lane performs, in the same order, the IEEE operations the scalar traversal
 // and triangle test perform for that ray (min/max keep the scalar code's NaN rules, no fused
 // multiply-add, real divisions), and the nearest hit with the lowest-index tie rule does not
@@ -35,9 +39,21 @@
 #include "bihrt/bih/traversal.hpp"
 #include "bihrt/bih/triangle_leaf.hpp"
 #include "bihrt/ray.hpp"
+#include "bihrt/still_part.hpp"
 #include "bihrt/watertight.hpp"
 
 namespace bihrt::simd {
+
+/// The most trees a packet traces in turn: a still part's, and the strategy's own.
+inline constexpr int kMaxTrees = 2;
+
+/// One tree of the scene a packet traces: its node source, its box and its leaf triangles.
+template <class Nodes, class Triangles>
+struct TreePart {
+  const Nodes& nodes;
+  const BBox& bounds;
+  const Triangles& triangles;
+};
 
 /// Octant groups smaller than this are traced ray by ray: a packet's node fetches and masked
 /// work only pay when several lanes share them.
@@ -117,14 +133,15 @@ struct PacketRays {
   alignas(64) float shear[3][W];  ///< sx, sy, sz of the watertight test
   alignas(64) float tmin[W];
   alignas(64) float tmax[W];
-  alignas(64) float tnear[W];  ///< the segment clipped to the tree's box
-  alignas(64) float tfar[W];
+  alignas(64) float tnear[kMaxTrees][W];  ///< per tree, the segment clipped to its box
+  alignas(64) float tfar[kMaxTrees][W];
   LaneBits downward_lanes[3];  ///< per axis, the lanes whose direction runs down it
   LaneBits shear_lanes[3];     ///< per axis k, the lanes whose shear maps k to z
 
-  /// Sets the lanes up for `rays` and the tree's box `bounds`, and says which lanes go how.
-  /// Where no lane may join a packet, the per-lane constants stay unset.
-  LaneTriage set_up(const GatheredRays<L>& rays, const BBox& bounds) {
+  /// Sets the lanes up for `rays` and the boxes of the trees they trace, and says which lanes
+  /// go how. Where no lane may join a packet, the per-lane constants stay unset.
+  LaneTriage set_up(const GatheredRays<L>& rays, std::span<const BBox> boxes) {
+    assert(!boxes.empty() && boxes.size() <= std::size_t(kMaxTrees));
     const LaneBits present = rays.present;
     const F infinity = L::broadcast(kInfinity), zero = L::broadcast(0.0f);
     const auto finite = [&](F x) { return L::less(L::abs(x), infinity); };
@@ -156,19 +173,24 @@ struct PacketRays {
     const F d_z = by_axis(d[0], d[1], d[2]);
     const M valid = L::mask_and(finite_direction, L::not_equal(d_z, zero));
 
-    // clip_to_box against the tree's box.
-    F near = t0, far = t1;
-    for (int a = 0; a < 3; ++a) {
-      const F to_min = L::mul(L::sub(L::broadcast(bounds.min[a]), o[a]), inv[a]);
-      const F to_max = L::mul(L::sub(L::broadcast(bounds.max[a]), o[a]), inv[a]);
-      near = L::max(L::select(down[a], to_max, to_min), near);
-      far = L::min(L::select(down[a], to_min, to_max), far);
+    // clip_to_box against each tree's box.
+    F near[kMaxTrees], far[kMaxTrees];
+    M reaches = L::from_bits(0);
+    for (std::size_t tree = 0; tree < boxes.size(); ++tree) {
+      near[tree] = t0;
+      far[tree] = t1;
+      for (int a = 0; a < 3; ++a) {
+        const F to_min = L::mul(L::sub(L::broadcast(boxes[tree].min[a]), o[a]), inv[a]);
+        const F to_max = L::mul(L::sub(L::broadcast(boxes[tree].max[a]), o[a]), inv[a]);
+        near[tree] = L::max(L::select(down[a], to_max, to_min), near[tree]);
+        far[tree] = L::min(L::select(down[a], to_min, to_max), far[tree]);
+      }
+      near[tree] = widen_down<L>(near[tree]);
+      far[tree] = widen_up<L>(far[tree]);
+      reaches = L::mask_or(reaches, L::less_equal(near[tree], far[tree]));
     }
-    near = widen_down<L>(near);
-    far = widen_up<L>(far);
-    triage.packet =
-        present & ~triage.scalar & L::bits(L::mask_and(valid, L::less_equal(near, far)));
-    // A chunk that misses the tree (background) needs nothing more: no packet will read it.
+    triage.packet = present & ~triage.scalar & L::bits(L::mask_and(valid, reaches));
+    // A chunk that misses the trees (background) needs nothing more: no packet will read it.
     if (triage.packet == 0) return triage;
     for (int a = 0; a < 3; ++a) {
       L::store(origin[a], o[a]);
@@ -177,8 +199,10 @@ struct PacketRays {
     }
     L::store(tmin, t0);
     L::store(tmax, t1);
-    L::store(tnear, near);
-    L::store(tfar, far);
+    for (std::size_t tree = 0; tree < boxes.size(); ++tree) {
+      L::store(tnear[tree], near[tree]);
+      L::store(tfar[tree], far[tree]);
+    }
     L::store(shear[0], L::div(by_axis(d[1], d[2], d[0]), d_z));
     L::store(shear[1], L::div(by_axis(d[2], d[0], d[1]), d_z));
     L::store(shear[2], by_axis(inv[0], inv[1], inv[2]));  // 1 / d_z, already divided
@@ -220,14 +244,14 @@ struct Packet {
   }
 };
 
-/// traverse_bih for a packet: visits front to back every leaf that some active lane's segment
-/// [tnear, min(tfar, tmax)] may reach, calling leaf(first, count, lanes) with the lanes that
-/// reach it. The leaf may lower lanes of `tmax` (nearest hits) and clear lanes of `live`
-/// (any-hit lanes that are done); it returns true to stop.
+/// traverse_bih for a packet: visits front to back every leaf that the segment [tnear,
+/// min(tfar, tmax)] of some lane of `lanes` may reach, calling leaf(first, count, lanes) with
+/// the lanes that reach it. The leaf may lower lanes of `tmax` (nearest hits) and clear lanes
+/// of `live` (any-hit lanes that are done); it returns true to stop.
 template <class L, class Nodes, class LeafFn>
-void traverse_packet(const Nodes& nodes, const Packet<L>& packet, typename L::Float tnear,
-                     typename L::Float tfar, typename L::Float& tmax, typename L::Mask& live,
-                     LeafFn&& leaf) {
+void traverse_packet(const Nodes& nodes, const Packet<L>& packet, typename L::Mask lanes,
+                     typename L::Float tnear, typename L::Float tfar, typename L::Float& tmax,
+                     typename L::Mask& live, LeafFn&& leaf) {
   using F = typename L::Float;
   using M = typename L::Mask;
   struct Entry {
@@ -238,7 +262,7 @@ void traverse_packet(const Nodes& nodes, const Packet<L>& packet, typename L::Fl
   Entry stack[kMaxTraversalDepth];
   int top = 0;
   std::uint32_t index = 0;
-  M mask = packet.active;
+  M mask = lanes;
   for (;;) {
     BihNode node = nodes.node(index);
     bool reached_leaf = true;
@@ -298,7 +322,10 @@ struct TriangleLanes {
   M hit;
   F t, wb, wc, det;
 
-  TriangleLanes(const Packet<L>& p, const LeafTriangle& tri, M mask, F bound) {
+  // Always inlined: GCC's budget may otherwise leave it a call in the any-hit kernel, whose
+  // vector arguments and results then pass through memory (12% slower occlusion rays).
+  [[gnu::always_inline]] TriangleLanes(const Packet<L>& p, const LeafTriangle& tri, M mask,
+                                       F bound) {
     constexpr int kX = (kZ + 1) % 3, kY = (kX + 1) % 3;
     const F sx = p.shear[0], sy = p.shear[1], sz = p.shear[2];
     // Relative to each lane's origin, then sheared (sec. 3 of Woop et al.).
@@ -370,78 +397,139 @@ void for_each_shear_axis(const Packet<L>& packet, typename L::Mask mask, Body&& 
   if (L::any(z)) body.template operator()<2>(z);
 }
 
-/// The nearest hits of one packet (intersect_triangles of triangle_leaf.hpp, lane by lane).
-template <class L, class Nodes, class Triangles>
-void trace_nearest(const Nodes& nodes, const Triangles& triangles, const PacketRays<L>& rays,
-                   LaneBits lanes, Hit* hits) {
+/// The lanes of `packet` that reach tree `tree` of the scene before `limit`, and their
+/// segments in it: where a lane's nearest hit so far lies before the tree's box it skips the
+/// tree, and its segment ends there (as a resumed stack entry's does in traverse_packet).
+template <class L>
+struct TreeEntry {
+  using F = typename L::Float;
+  using M = typename L::Mask;
+  M lanes;
+  F tnear, tfar;
+
+  TreeEntry(const PacketRays<L>& rays, int tree, M active, F limit)
+      : tnear(L::load(rays.tnear[tree])), tfar(L::load(rays.tfar[tree])) {
+    lanes =
+        L::mask_and_not(L::mask_and(active, L::less_equal(tnear, tfar)), L::greater(tnear, limit));
+    tfar = L::min(tfar, limit);
+  }
+};
+
+/// The nearest hit of each lane of a packet so far (intersect_triangles of triangle_leaf.hpp,
+/// lane by lane), through as many trees as it traces.
+template <class L>
+class NearestLanes {
+ public:
   using F = typename L::Float;
   using M = typename L::Mask;
   using I = typename L::Int;
-  const Packet<L> packet(rays, lanes);
-  F nearest = L::load(rays.tmax);
-  F bound = nearest;  // nearest, or the float above it once a hit is found (to see ties)
-  I prim = L::broadcast_int(kNoPrim);
-  // The nearest hit's barycentric numerators and determinant: u and v are divided out once,
-  // at the end (the same division the scalar test performs at the hit).
-  F wb = L::broadcast(0.0f), wc = wb, det = L::broadcast(1.0f);
-  M live = packet.active;
-  traverse_packet<L>(
-      nodes, packet, L::load(rays.tnear), L::load(rays.tfar), nearest, live,
-      [&](std::uint32_t first, std::uint32_t count, M mask) {
-        for_each_shear_axis<L>(packet, mask, [&]<int kZ>(M group) {
-          for (std::uint32_t slot = first; slot < first + count; ++slot) {
-            const LeafTriangle tri = triangles(slot);
-            const TriangleLanes<L, kZ> test(packet, tri, group, bound);
-            const I tri_prim = L::broadcast_int(tri.prim);
-            const M better = L::mask_and(
-                test.hit, L::mask_or(L::less(test.t, nearest), L::less_unsigned(tri_prim, prim)));
-            if (!L::any(better)) continue;
-            nearest = L::select(better, test.t, nearest);
-            bound = L::select(better, L::next_up(test.t), bound);
-            prim = L::select_int(better, tri_prim, prim);
-            wb = L::select(better, test.wb, wb);
-            wc = L::select(better, test.wc, wc);
-            det = L::select(better, test.det, det);
-          }
-        });
-        return false;
-      });
-  alignas(64) float t_out[L::kWidth], u_out[L::kWidth], v_out[L::kWidth];
-  alignas(64) std::uint32_t prim_out[L::kWidth];
-  L::store(t_out, nearest);
-  L::store(u_out, L::div(wb, det));
-  L::store(v_out, L::div(wc, det));
-  L::store_int(prim_out, prim);
-  for (LaneBits rest = lanes; rest != 0; rest &= rest - 1) {
-    const int lane = std::countr_zero(rest);
-    hits[lane] = prim_out[lane] == kNoPrim
-                     ? Hit{}
-                     : Hit{t_out[lane], prim_out[lane], u_out[lane], v_out[lane]};
+
+  NearestLanes(const PacketRays<L>& rays)
+      : nearest_(L::load(rays.tmax)),
+        bound_(nearest_),
+        prim_(L::broadcast_int(kNoPrim)),
+        wb_(L::broadcast(0.0f)),
+        wc_(wb_),
+        det_(L::broadcast(1.0f)) {}
+
+  /// Takes the hits of the lanes of `packet` in tree number `tree` of the scene.
+  template <class Nodes, class Triangles>
+  void trace(const Packet<L>& packet, const PacketRays<L>& rays, int tree,
+             const TreePart<Nodes, Triangles>& part) {
+    const TreeEntry<L> entry(rays, tree, packet.active, nearest_);
+    if (!L::any(entry.lanes)) return;
+    M live = packet.active;
+    traverse_packet<L>(part.nodes, packet, entry.lanes, entry.tnear, entry.tfar, nearest_, live,
+                       [&](std::uint32_t first, std::uint32_t count, M mask) {
+                         for_each_shear_axis<L>(packet, mask, [&]<int kZ>(M group) {
+                           for (std::uint32_t slot = first; slot < first + count; ++slot)
+                             take<kZ>(packet, part.triangles(slot), group);
+                         });
+                         return false;
+                       });
   }
+
+  /// The lanes' answers into hits[lane]; u and v are divided out here, once (the same
+  /// division the scalar test performs at the hit).
+  void store(LaneBits lanes, Hit* hits) const {
+    alignas(64) float t_out[L::kWidth], u_out[L::kWidth], v_out[L::kWidth];
+    alignas(64) std::uint32_t prim_out[L::kWidth];
+    L::store(t_out, nearest_);
+    L::store(u_out, L::div(wb_, det_));
+    L::store(v_out, L::div(wc_, det_));
+    L::store_int(prim_out, prim_);
+    for (LaneBits rest = lanes; rest != 0; rest &= rest - 1) {
+      const int lane = std::countr_zero(rest);
+      hits[lane] = prim_out[lane] == kNoPrim
+                       ? Hit{}
+                       : Hit{t_out[lane], prim_out[lane], u_out[lane], v_out[lane]};
+    }
+  }
+
+ private:
+  // Always inlined, as TriangleLanes is.
+  template <int kZ>
+  [[gnu::always_inline]] void take(const Packet<L>& packet, const LeafTriangle& tri, M group) {
+    const TriangleLanes<L, kZ> test(packet, tri, group, bound_);
+    const I tri_prim = L::broadcast_int(tri.prim);
+    const M better = L::mask_and(
+        test.hit, L::mask_or(L::less(test.t, nearest_), L::less_unsigned(tri_prim, prim_)));
+    if (!L::any(better)) return;
+    nearest_ = L::select(better, test.t, nearest_);
+    bound_ = L::select(better, L::next_up(test.t), bound_);
+    prim_ = L::select_int(better, tri_prim, prim_);
+    wb_ = L::select(better, test.wb, wb_);
+    wc_ = L::select(better, test.wc, wc_);
+    det_ = L::select(better, test.det, det_);
+  }
+
+  F nearest_;
+  F bound_;  // nearest, or the float above it once a hit is found (to see ties)
+  I prim_;
+  // The nearest hit's barycentric numerators and determinant: u and v are divided out once,
+  // at the end.
+  F wb_, wc_, det_;
+};
+
+/// The nearest hits of one packet through the trees of a scene, in turn.
+template <class L, class... Parts>
+void trace_nearest(const PacketRays<L>& rays, LaneBits lanes, Hit* hits, const Parts&... parts) {
+  const Packet<L> packet(rays, lanes);
+  NearestLanes<L> nearest(rays);
+  int tree = 0;
+  (nearest.trace(packet, rays, tree++, parts), ...);
+  nearest.store(lanes, hits);
 }
 
-/// Any-hit answers of one packet (occluded_triangles, lane by lane): a lane leaves the packet
-/// at its first hit, and the packet stops when no lane is left.
-template <class L, class Nodes, class Triangles>
-void trace_any(const Nodes& nodes, const Triangles& triangles, const PacketRays<L>& rays,
-               LaneBits lanes, std::uint8_t* occluded) {
+/// Any-hit answers of one packet through the trees of a scene (occluded_triangles, lane by
+/// lane): a lane leaves the packet at its first hit, and the packet stops when no lane is left.
+template <class L, class... Parts>
+void trace_any(const PacketRays<L>& rays, LaneBits lanes, std::uint8_t* occluded,
+               const Parts&... parts) {
   using F = typename L::Float;
   using M = typename L::Mask;
   const Packet<L> packet(rays, lanes);
   F tmax = L::load(rays.tmax);
   M live = packet.active;
-  traverse_packet<L>(nodes, packet, L::load(rays.tnear), L::load(rays.tfar), tmax, live,
-                     [&](std::uint32_t first, std::uint32_t count, M mask) {
-                       for_each_shear_axis<L>(packet, mask, [&]<int kZ>(M group) {
-                         for (std::uint32_t slot = first; slot < first + count; ++slot) {
-                           const M open = L::mask_and(group, live);
-                           if (!L::any(open)) return;
-                           const TriangleLanes<L, kZ> test(packet, triangles(slot), open, tmax);
-                           live = L::mask_and_not(live, test.hit);
-                         }
+  int tree = 0;
+  const auto trace_tree = [&](const auto& part) {
+    const TreeEntry<L> entry(rays, tree++, live, tmax);
+    if (!L::any(entry.lanes)) return;
+    traverse_packet<L>(part.nodes, packet, entry.lanes, entry.tnear, entry.tfar, tmax, live,
+                       [&](std::uint32_t first, std::uint32_t count, M mask) {
+                         for_each_shear_axis<L>(packet, mask, [&]<int kZ>(M group) {
+                           for (std::uint32_t slot = first; slot < first + count; ++slot) {
+                             const M open = L::mask_and(group, live);
+                             if (!L::any(open)) return;
+                             const TriangleLanes<L, kZ> test(packet, part.triangles(slot), open,
+                                                             tmax);
+                             live = L::mask_and_not(live, test.hit);
+                           }
+                         });
+                         return !L::any(live);
                        });
-                       return !L::any(live);
-                     });
+  };
+  (trace_tree(parts), ...);
   const LaneBits blocked = lanes & ~L::bits(live);
   for (LaneBits rest = lanes; rest != 0; rest &= rest - 1) {
     const int lane = std::countr_zero(rest);
@@ -495,17 +583,19 @@ class OctantOrder {
 /// where it lies, and the rays of the other chunks are traced afterwards in octant order.
 /// Within a chunk, the lanes that share their signs form a packet, and groups too small for
 /// one are traced one ray at a time. trace_packet(chunk, lanes, out) answers the lanes of a
-/// packet into out[lane], trace_single(ray) one ray; lanes that miss the tree get `miss`.
+/// packet into out[lane], trace_single(ray) one ray; lanes that miss every tree's box in
+/// `boxes` get `miss`.
 template <class L, class Out, class PacketFn, class SingleFn>
-void trace_in_packets(std::span<const Ray> rays, std::span<Out> answers, const BBox& bounds,
-                      Out miss, PacketFn&& trace_packet, SingleFn&& trace_single) {
+void trace_in_packets(std::span<const Ray> rays, std::span<Out> answers,
+                      std::span<const BBox> boxes, Out miss, PacketFn&& trace_packet,
+                      SingleFn&& trace_single) {
   constexpr int W = L::kWidth;
   PacketRays<L> chunk;
   Out lane_answers[W];
   // Answers the rays rays[index[lane]], lane < count, into lane_answers.
   const auto trace_chunk = [&](const GatheredRays<L>& gathered, const std::uint32_t* index,
                                int count) {
-    LaneTriage triage = chunk.set_up(gathered, bounds);
+    LaneTriage triage = chunk.set_up(gathered, boxes);
     for (LaneBits lanes = triage.packet; lanes != 0;) {
       const LaneBits group = chunk.lanes_like(lanes, std::countr_zero(lanes));
       lanes &= ~group;
@@ -560,22 +650,41 @@ void trace_in_packets(std::span<const Ray> rays, std::span<Out> answers, const B
 template <class L, class Nodes, class Triangles>
 void intersect_packets(const Nodes& nodes, const BBox& bounds, const Triangles& triangles,
                        std::span<const Ray> rays, std::span<Hit> hits) {
+  const TreePart<Nodes, Triangles> tree{nodes, bounds, triangles};
   trace_in_packets<L>(
-      rays, hits, bounds, Hit{},
+      rays, hits, std::span(&bounds, 1), Hit{},
       [&](const PacketRays<L>& chunk, LaneBits lanes, Hit* out) {
-        trace_nearest<L>(nodes, triangles, chunk, lanes, out);
+        trace_nearest<L>(chunk, lanes, out, tree);
       },
       [&](const Ray& ray) { return intersect_triangles(nodes, bounds, triangles, ray); });
+}
+
+/// intersect_after_still (still_part.hpp) over a batch, in packets where the rays allow: each
+/// packet traces the still tree, then the given one.
+template <class L, class Nodes, class Triangles>
+void intersect_packets(const StillPart& still, const Nodes& nodes, const BBox& bounds,
+                       const Triangles& triangles, std::span<const Ray> rays, std::span<Hit> hits) {
+  const RenamedTriangles<Triangles> renamed{triangles, still.moving_names};
+  const TreePart<BihTree, GatheredTriangles> first{still.tree, still.tree.bounds, still.triangles};
+  const TreePart<Nodes, RenamedTriangles<Triangles>> second{nodes, bounds, renamed};
+  const BBox boxes[] = {still.tree.bounds, bounds};
+  trace_in_packets<L>(
+      rays, hits, boxes, Hit{},
+      [&](const PacketRays<L>& chunk, LaneBits lanes, Hit* out) {
+        trace_nearest<L>(chunk, lanes, out, first, second);
+      },
+      [&](const Ray& ray) { return intersect_after_still(still, nodes, bounds, triangles, ray); });
 }
 
 /// occluded_triangles over a batch, in packets where the rays allow.
 template <class L, class Nodes, class Triangles>
 void occluded_packets(const Nodes& nodes, const BBox& bounds, const Triangles& triangles,
                       std::span<const Ray> rays, std::span<std::uint8_t> occluded) {
+  const TreePart<Nodes, Triangles> tree{nodes, bounds, triangles};
   trace_in_packets<L>(
-      rays, occluded, bounds, std::uint8_t{0},
+      rays, occluded, std::span(&bounds, 1), std::uint8_t{0},
       [&](const PacketRays<L>& chunk, LaneBits lanes, std::uint8_t* out) {
-        trace_any<L>(nodes, triangles, chunk, lanes, out);
+        trace_any<L>(chunk, lanes, out, tree);
       },
       [&](const Ray& ray) {
         return std::uint8_t(occluded_triangles(nodes, bounds, triangles, ray) ? 1 : 0);

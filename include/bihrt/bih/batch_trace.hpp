@@ -6,6 +6,10 @@
 //
 // The node sources and leaf policies a strategy may pass are the ones it traces with: BihTree
 // and LazyBih with GatheredTriangles, BlendedPlaneNodes with BlendedTriangles.
+//
+// With a StillPart, each packet traces the still tree first and then the given one, as one
+// scene: the hits name the whole mesh's triangles (the given tree's through
+// StillPart::moving_names), and are the ones a single tree over the whole mesh would give.
 #pragma once
 
 #include <cstdint>
@@ -13,12 +17,18 @@
 
 #include "bihrt/bbox.hpp"
 #include "bihrt/ray.hpp"
+#include "bihrt/still_part.hpp"
 
 namespace bihrt {
 
 template <class Nodes, class Triangles>
 void intersect_triangles_batch(const Nodes& nodes, const BBox& bounds, const Triangles& triangles,
                                std::span<const Ray> rays, std::span<Hit> hits);
+
+template <class Nodes, class Triangles>
+void intersect_triangles_batch(const StillPart& still, const Nodes& nodes, const BBox& bounds,
+                               const Triangles& triangles, std::span<const Ray> rays,
+                               std::span<Hit> hits);
 
 template <class Nodes, class Triangles>
 void occluded_triangles_batch(const Nodes& nodes, const BBox& bounds, const Triangles& triangles,

@@ -46,6 +46,8 @@ class EagerStrategy : public Strategy {
   Hit intersect(const Ray& ray) const override;
   bool occluded(const Ray& ray) const override;
   void intersect_batch(std::span<const Ray> rays, std::span<Hit> hits) const override;
+  void intersect_batch_with(const StillPart& still, std::span<const Ray> rays,
+                            std::span<Hit> hits) const override;
   void occluded_batch(std::span<const Ray> rays, std::span<std::uint8_t> occluded) const override;
   TraversalCounts count_traversal(std::span<const Ray> rays) const override;
   FrameCounters frame_counters() const override;
@@ -108,6 +110,8 @@ class LazyStrategy final : public Strategy {
   Hit intersect(const Ray& ray) const override;
   bool occluded(const Ray& ray) const override;
   void intersect_batch(std::span<const Ray> rays, std::span<Hit> hits) const override;
+  void intersect_batch_with(const StillPart& still, std::span<const Ray> rays,
+                            std::span<Hit> hits) const override;
   void occluded_batch(std::span<const Ray> rays, std::span<std::uint8_t> occluded) const override;
   TraversalCounts count_traversal(std::span<const Ray> rays) const override;
   FrameCounters frame_counters() const override;
@@ -145,6 +149,8 @@ class PrecomputedStrategy final : public Strategy {
   Hit intersect(const Ray& ray) const override;
   bool occluded(const Ray& ray) const override;
   void intersect_batch(std::span<const Ray> rays, std::span<Hit> hits) const override;
+  void intersect_batch_with(const StillPart& still, std::span<const Ray> rays,
+                            std::span<Hit> hits) const override;
   void occluded_batch(std::span<const Ray> rays, std::span<std::uint8_t> occluded) const override;
   TraversalCounts count_traversal(std::span<const Ray> rays) const override;
   FrameCounters frame_counters() const override;
