@@ -307,4 +307,10 @@ void AutoStrategy::occluded_batch(std::span<const Ray> rays,
   serving_->occluded_batch(rays, occluded);
 }
 
+void AutoStrategy::occluded_batch_with(const StillPart& still, std::span<const Ray> rays,
+                                       std::span<std::uint8_t> occluded) const {
+  const BatchTimer timer(tally_, rays.size());
+  serving_->occluded_batch_with(still, rays, occluded);
+}
+
 }  // namespace bihrt

@@ -21,14 +21,6 @@ bool same_bits(const Vec3& a, const Vec3& b) {
          std::bit_cast<std::uint32_t>(a.z) == std::bit_cast<std::uint32_t>(b.z);
 }
 
-/// Scratch of one thread's occlusion batch: the rays the still part leaves open, their
-/// indices, and the moving part's answers.
-struct OpenRays {
-  std::vector<Ray> rays;
-  std::vector<std::uint32_t> open;
-  std::vector<std::uint8_t> occluded;
-};
-
 }  // namespace
 
 std::vector<std::uint32_t> still_triangles(const Animation& animation) {
@@ -139,22 +131,7 @@ void StillPartsApartStrategy::intersect_batch(std::span<const Ray> rays,
 
 void StillPartsApartStrategy::occluded_batch(std::span<const Ray> rays,
                                              std::span<std::uint8_t> occluded) const {
-  occluded_triangles_batch(still_tree_, still_tree_.bounds, still_triangles(), rays, occluded);
-  // Only the rays the still part leaves open go on to the moving part, packed together so
-  // that its packets are full (ambient occlusion rays near a still forest are mostly blocked).
-  thread_local OpenRays scratch;
-  scratch.rays.clear();
-  scratch.open.clear();
-  for (std::size_t i = 0; i < rays.size(); ++i)
-    if (!occluded[i]) {
-      scratch.open.push_back(static_cast<std::uint32_t>(i));
-      scratch.rays.push_back(rays[i]);
-    }
-  if (scratch.open.empty()) return;
-  scratch.occluded.resize(scratch.open.size());
-  inner_->occluded_batch(scratch.rays, scratch.occluded);
-  for (std::size_t k = 0; k < scratch.open.size(); ++k)
-    occluded[scratch.open[k]] = scratch.occluded[k];
+  inner_->occluded_batch_with(still_part(), rays, occluded);
 }
 
 TraversalCounts StillPartsApartStrategy::count_traversal(std::span<const Ray> rays) const {

@@ -43,4 +43,28 @@ void Strategy::intersect_batch_with(const StillPart& still, std::span<const Ray>
   }
 }
 
+void Strategy::occluded_batch_with(const StillPart& still, std::span<const Ray> rays,
+                                   std::span<std::uint8_t> occluded) const {
+  assert(rays.size() == occluded.size());
+  occluded_triangles_batch(still.tree, still.tree.bounds, still.triangles, rays, occluded);
+  struct Scratch {
+    std::vector<Ray> rays;
+    std::vector<std::uint32_t> open;  // index of each of `rays` in the batch
+    std::vector<std::uint8_t> occluded;
+  };
+  thread_local Scratch scratch;
+  scratch.rays.clear();
+  scratch.open.clear();
+  for (std::size_t i = 0; i < rays.size(); ++i)
+    if (!occluded[i]) {
+      scratch.open.push_back(static_cast<std::uint32_t>(i));
+      scratch.rays.push_back(rays[i]);
+    }
+  if (scratch.open.empty()) return;
+  scratch.occluded.resize(scratch.open.size());
+  occluded_batch(scratch.rays, scratch.occluded);
+  for (std::size_t k = 0; k < scratch.open.size(); ++k)
+    occluded[scratch.open[k]] = scratch.occluded[k];
+}
+
 }  // namespace bihrt

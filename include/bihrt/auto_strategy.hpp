@@ -156,6 +156,8 @@ class AutoStrategy final : public Strategy {
   void intersect_batch_with(const StillPart& still, std::span<const Ray> rays,
                             std::span<Hit> hits) const override;
   void occluded_batch(std::span<const Ray> rays, std::span<std::uint8_t> occluded) const override;
+  void occluded_batch_with(const StillPart& still, std::span<const Ray> rays,
+                           std::span<std::uint8_t> occluded) const override;
   FrameCounters frame_counters() const override { return serving_->frame_counters(); }
   TraversalCounts count_traversal(std::span<const Ray> rays) const override {
     return serving_->count_traversal(rays);

@@ -3,8 +3,9 @@
 //
 // Traced as two batches, the moving part's pass paid again for everything but the traversal:
 // copying the rays, gathering them into lanes, clipping them to a box that most of them miss
-// (the fairy's primary rays, about a fifth of its trace). Traced in the same packets, each
-// packet goes on from the still tree to the moving one with its lanes' nearest hits so far.
+// (about a fifth of the fairy's primary-ray trace). Traced in the same packets, each packet
+// goes on from the still tree to the moving one with its lanes' nearest hits so far (or, for
+// occlusion rays, with the lanes the still tree left open).
 #pragma once
 
 #include <cstdint>
@@ -57,6 +58,14 @@ Hit intersect_after_still(const StillPart& still, const Nodes& nodes, const BBox
   if (first.found()) rest.tmax = next_float_up(first.t);
   const RenamedTriangles<Triangles> renamed{triangles, still.moving_names};
   return nearer(first, intersect_triangles(nodes, bounds, renamed, rest));
+}
+
+/// occluded_triangles over the still tree and then the given one, as one scene.
+template <class Nodes, class Triangles>
+bool occluded_after_still(const StillPart& still, const Nodes& nodes, const BBox& bounds,
+                          const Triangles& triangles, const Ray& ray) {
+  return occluded_triangles(still.tree, still.tree.bounds, still.triangles, ray) ||
+         occluded_triangles(nodes, bounds, triangles, ray);
 }
 
 }  // namespace bihrt

@@ -3,9 +3,7 @@
 // once, with SAH splits since it is built once; the per-frame strategy sees only the moving
 // ones. Both are traced as one scene: a ray's answer is the nearer of the two, ties going to
 // the lower triangle index as everywhere else, so the hits are the whole mesh's to the bit.
-// The BIH strategies trace a batch's primary rays through both trees in the same packets
-// (still_part.hpp); an occlusion batch goes through the still tree first, and only the rays it
-// leaves open go on to the moving part.
+// The BIH strategies trace a batch through both trees in the same packets (still_part.hpp).
 #pragma once
 
 #include <cstdint>

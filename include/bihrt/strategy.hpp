@@ -78,6 +78,11 @@ class Strategy {
   /// same packets instead.
   virtual void intersect_batch_with(const StillPart& still, std::span<const Ray> rays,
                                     std::span<Hit> hits) const;
+  /// occluded_batch over this strategy's triangles and the still ones of `still`. The default
+  /// traces the still tree's batch, then this strategy's over the rays it leaves open, packed
+  /// together.
+  virtual void occluded_batch_with(const StillPart& still, std::span<const Ray> rays,
+                                   std::span<std::uint8_t> occluded) const;
 
   /// Traces `rays` one at a time, as intersect() does, counting the nodes each visits and the
   /// triangles each tests (the bench's "nodes/ray" and "tris/ray"). For measurement, not for

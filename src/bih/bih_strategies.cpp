@@ -50,6 +50,11 @@ void EagerStrategy::occluded_batch(std::span<const Ray> rays,
   occluded_triangles_batch(tree_, tree_.bounds, gathered_triangles(), rays, occluded);
 }
 
+void EagerStrategy::occluded_batch_with(const StillPart& still, std::span<const Ray> rays,
+                                        std::span<std::uint8_t> occluded) const {
+  occluded_triangles_batch(still, tree_, tree_.bounds, gathered_triangles(), rays, occluded);
+}
+
 TraversalCounts EagerStrategy::count_traversal(std::span<const Ray> rays) const {
   return count_rays(tree_, tree_.bounds, gathered_triangles(), rays);
 }
@@ -131,6 +136,11 @@ void LazyStrategy::intersect_batch_with(const StillPart& still, std::span<const 
 void LazyStrategy::occluded_batch(std::span<const Ray> rays,
                                   std::span<std::uint8_t> occluded) const {
   occluded_triangles_batch(tree_, tree_.bounds(), gathered_triangles(), rays, occluded);
+}
+
+void LazyStrategy::occluded_batch_with(const StillPart& still, std::span<const Ray> rays,
+                                       std::span<std::uint8_t> occluded) const {
+  occluded_triangles_batch(still, tree_, tree_.bounds(), gathered_triangles(), rays, occluded);
 }
 
 TraversalCounts LazyStrategy::count_traversal(std::span<const Ray> rays) const {
@@ -375,6 +385,18 @@ void PrecomputedStrategy::occluded_batch(std::span<const Ray> rays,
       // Occlusion rays start on the surface (shadows, ambient occlusion): each does a hit's
       // work in the tree whether it is blocked or not.
       [](std::uint8_t) { return true; });
+}
+
+void PrecomputedStrategy::occluded_batch_with(const StillPart& still, std::span<const Ray> rays,
+                                              std::span<std::uint8_t> occluded) const {
+  trace_batch(
+      rays, occluded,
+      [&](const auto& nodes, const BBox& bounds, const auto& triangles, auto run, auto out) {
+        occluded_triangles_batch(still, nodes, bounds, triangles, run, out);
+      },
+      // Whether the still tree or the pair tree blocked a ray is not told; a ray left open went
+      // all the way through the pair tree.
+      [](std::uint8_t blocked) { return blocked == 0; });
 }
 
 TraversalCounts PrecomputedStrategy::count_traversal(std::span<const Ray> rays) const {

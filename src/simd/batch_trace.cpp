@@ -66,13 +66,31 @@ void occluded_triangles_batch(const Nodes& nodes, const BBox& bounds, const Tria
       });
 }
 
+template <class Nodes, class Triangles>
+void occluded_triangles_batch(const StillPart& still, const Nodes& nodes, const BBox& bounds,
+                              const Triangles& triangles, std::span<const Ray> rays,
+                              std::span<std::uint8_t> occluded) {
+  assert(rays.size() == occluded.size());
+  on_active_path(
+      [&]<class L>() {
+        simd::occluded_packets<L>(still, nodes, bounds, triangles, rays, occluded);
+      },
+      [&] {
+        for (std::size_t i = 0; i < rays.size(); ++i)
+          occluded[i] = occluded_after_still(still, nodes, bounds, triangles, rays[i]) ? 1 : 0;
+      });
+}
+
 #define BIHRT_INSTANTIATE_BATCH_TRACE(Nodes, Triangles)                                            \
   template void intersect_triangles_batch(const Nodes&, const BBox&, const Triangles&,             \
                                           std::span<const Ray>, std::span<Hit>);                   \
   template void intersect_triangles_batch(const StillPart&, const Nodes&, const BBox&,             \
                                           const Triangles&, std::span<const Ray>, std::span<Hit>); \
   template void occluded_triangles_batch(const Nodes&, const BBox&, const Triangles&,              \
-                                         std::span<const Ray>, std::span<std::uint8_t>);
+                                         std::span<const Ray>, std::span<std::uint8_t>);           \
+  template void occluded_triangles_batch(const StillPart&, const Nodes&, const BBox&,              \
+                                         const Triangles&, std::span<const Ray>,                   \
+                                         std::span<std::uint8_t>);
 BIHRT_FOR_EACH_TRACED_TREE(BIHRT_INSTANTIATE_BATCH_TRACE)
 
 }  // namespace bihrt

@@ -39,15 +39,23 @@ template <class L, class Nodes, class Triangles>
 void occluded_packets(const Nodes& nodes, const BBox& bounds, const Triangles& triangles,
                       std::span<const Ray> rays, std::span<std::uint8_t> occluded);
 
+template <class L, class Nodes, class Triangles>
+void occluded_packets(const StillPart& still, const Nodes& nodes, const BBox& bounds,
+                      const Triangles& triangles, std::span<const Ray> rays,
+                      std::span<std::uint8_t> occluded);
+
 }  // namespace bihrt::simd
 
 /// Explicit instantiations of the kernels for lane type L and one traced tree; an ISA's
 /// translation unit applies it to BIHRT_FOR_EACH_TRACED_TREE.
-#define BIHRT_INSTANTIATE_PACKET_KERNELS_FOR(L, Nodes, Triangles)                             \
-  template void intersect_packets<L, Nodes, Triangles>(                                       \
-      const Nodes&, const BBox&, const Triangles&, std::span<const Ray>, std::span<Hit>);     \
-  template void intersect_packets<L, Nodes, Triangles>(const StillPart&, const Nodes&,        \
-                                                       const BBox&, const Triangles&,         \
-                                                       std::span<const Ray>, std::span<Hit>); \
-  template void occluded_packets<L, Nodes, Triangles>(                                        \
-      const Nodes&, const BBox&, const Triangles&, std::span<const Ray>, std::span<std::uint8_t>);
+#define BIHRT_INSTANTIATE_PACKET_KERNELS_FOR(L, Nodes, Triangles)                                  \
+  template void intersect_packets<L, Nodes, Triangles>(                                            \
+      const Nodes&, const BBox&, const Triangles&, std::span<const Ray>, std::span<Hit>);          \
+  template void intersect_packets<L, Nodes, Triangles>(const StillPart&, const Nodes&,             \
+                                                       const BBox&, const Triangles&,              \
+                                                       std::span<const Ray>, std::span<Hit>);      \
+  template void occluded_packets<L, Nodes, Triangles>(                                             \
+      const Nodes&, const BBox&, const Triangles&, std::span<const Ray>, std::span<std::uint8_t>); \
+  template void occluded_packets<L, Nodes, Triangles>(const StillPart&, const Nodes&, const BBox&, \
+                                                      const Triangles&, std::span<const Ray>,      \
+                                                      std::span<std::uint8_t>);

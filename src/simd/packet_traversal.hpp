@@ -691,4 +691,23 @@ void occluded_packets(const Nodes& nodes, const BBox& bounds, const Triangles& t
       });
 }
 
+/// occluded_after_still (still_part.hpp) over a batch, in packets where the rays allow: the
+/// lanes that the still tree leaves open go on to the given one.
+template <class L, class Nodes, class Triangles>
+void occluded_packets(const StillPart& still, const Nodes& nodes, const BBox& bounds,
+                      const Triangles& triangles, std::span<const Ray> rays,
+                      std::span<std::uint8_t> occluded) {
+  const TreePart<BihTree, GatheredTriangles> first{still.tree, still.tree.bounds, still.triangles};
+  const TreePart<Nodes, Triangles> second{nodes, bounds, triangles};
+  const BBox boxes[] = {still.tree.bounds, bounds};
+  trace_in_packets<L>(
+      rays, occluded, boxes, std::uint8_t{0},
+      [&](const PacketRays<L>& chunk, LaneBits lanes, std::uint8_t* out) {
+        trace_any<L>(chunk, lanes, out, first, second);
+      },
+      [&](const Ray& ray) {
+        return std::uint8_t(occluded_after_still(still, nodes, bounds, triangles, ray) ? 1 : 0);
+      });
+}
+
 }  // namespace bihrt::simd

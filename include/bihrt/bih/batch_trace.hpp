@@ -34,4 +34,9 @@ template <class Nodes, class Triangles>
 void occluded_triangles_batch(const Nodes& nodes, const BBox& bounds, const Triangles& triangles,
                               std::span<const Ray> rays, std::span<std::uint8_t> occluded);
 
+template <class Nodes, class Triangles>
+void occluded_triangles_batch(const StillPart& still, const Nodes& nodes, const BBox& bounds,
+                              const Triangles& triangles, std::span<const Ray> rays,
+                              std::span<std::uint8_t> occluded);
+
 }  // namespace bihrt

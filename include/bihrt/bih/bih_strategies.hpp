@@ -49,6 +49,8 @@ class EagerStrategy : public Strategy {
   void intersect_batch_with(const StillPart& still, std::span<const Ray> rays,
                             std::span<Hit> hits) const override;
   void occluded_batch(std::span<const Ray> rays, std::span<std::uint8_t> occluded) const override;
+  void occluded_batch_with(const StillPart& still, std::span<const Ray> rays,
+                           std::span<std::uint8_t> occluded) const override;
   TraversalCounts count_traversal(std::span<const Ray> rays) const override;
   FrameCounters frame_counters() const override;
   std::size_t memory_bytes() const override {
@@ -113,6 +115,8 @@ class LazyStrategy final : public Strategy {
   void intersect_batch_with(const StillPart& still, std::span<const Ray> rays,
                             std::span<Hit> hits) const override;
   void occluded_batch(std::span<const Ray> rays, std::span<std::uint8_t> occluded) const override;
+  void occluded_batch_with(const StillPart& still, std::span<const Ray> rays,
+                           std::span<std::uint8_t> occluded) const override;
   TraversalCounts count_traversal(std::span<const Ray> rays) const override;
   FrameCounters frame_counters() const override;
   std::size_t memory_bytes() const override;
@@ -152,6 +156,8 @@ class PrecomputedStrategy final : public Strategy {
   void intersect_batch_with(const StillPart& still, std::span<const Ray> rays,
                             std::span<Hit> hits) const override;
   void occluded_batch(std::span<const Ray> rays, std::span<std::uint8_t> occluded) const override;
+  void occluded_batch_with(const StillPart& still, std::span<const Ray> rays,
+                           std::span<std::uint8_t> occluded) const override;
   TraversalCounts count_traversal(std::span<const Ray> rays) const override;
   FrameCounters frame_counters() const override;
   double setup_ms() const override { return setup_ms_; }
