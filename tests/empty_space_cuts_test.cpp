@@ -62,9 +62,12 @@ Animation make_diagonal_strip(std::uint32_t count, std::uint32_t copies = 1) {
 template <class Tree>
 class CutChecker {
  public:
+  /// `chosen`: the cuts were chosen for these triangles, so they follow the rule; otherwise
+  /// they were chosen for other positions and only refitted (RefitStrategy), and must only be
+  /// tight.
   CutChecker(const Tree& tree, std::span<const TriangleVertices> slots,
-             const EmptySpaceCutConfig& config)
-      : tree_(tree), slots_(slots), config_(config) {}
+             const EmptySpaceCutConfig& config, bool chosen = true)
+      : tree_(tree), slots_(slots), config_(config), chosen_(chosen) {}
 
   struct Subtree {
     BBox box;
@@ -134,13 +137,14 @@ class CutChecker {
       // Tight: the plane touches the triangles; asked for: the overhang it cuts is wide.
       const float plane = below ? cut.clip_right() : cut.clip_left();
       EXPECT_EQ(plane, below ? node.box.min[a] : node.box.max[a]);
+      if (!chosen_) continue;
       const float overhang =
           below ? node.box.min[a] - region.min[a] : region.max[a] - node.box.max[a];
       EXPECT_GT(overhang, config_.min_overhang * (region.max[a] - region.min[a]));
       EXPECT_FALSE(cut_sides[a][below]) << "two cuts on one side";
       cut_sides[a][below] = true;
     }
-    if (chain.size() == config_.max_cuts_per_node) return;
+    if (!chosen_ || chain.size() == config_.max_cuts_per_node) return;
     for (int a = 0; a < 3; ++a) {
       const float limit = config_.min_overhang * (region.max[a] - region.min[a]);
       EXPECT_TRUE(cut_sides[a][1] || !(node.box.min[a] - region.min[a] > limit)) << "axis " << a;
@@ -151,12 +155,14 @@ class CutChecker {
   const Tree& tree_;
   std::span<const TriangleVertices> slots_;
   const EmptySpaceCutConfig& config_;
+  bool chosen_;
 };
 
 /// The strategy's tree checked by CutChecker; returns the number of cuts.
-std::size_t expect_valid_cut_tree(const EagerStrategy& eager, const EmptySpaceCutConfig& config) {
+std::size_t expect_valid_cut_tree(const EagerStrategy& eager, const EmptySpaceCutConfig& config,
+                                  bool chosen = true) {
   const BihTree& tree = eager.tree();
-  CutChecker checker(tree, eager.leaf_triangles(), config);
+  CutChecker checker(tree, eager.leaf_triangles(), config, chosen);
   const auto all = checker.check(0, tree.bounds);
   EXPECT_EQ(all.triangles, tree.prim_ids.size());
   EXPECT_EQ(checker.leaf_slots, tree.prim_ids.size());
@@ -336,19 +342,34 @@ TEST(EmptySpaceCuts, CuttingACutTreeAgainChangesNothing) {
   EXPECT_EQ(describe_with_cuts(tree), describe_with_cuts(eager.tree()));
 }
 
-TEST(EmptySpaceCuts, RefittedTreesAreCutAfresh) {
-  const auto doll = make_builtin_animation("doll");
-  ASSERT_TRUE(doll);
-  RefitStrategy refit(*doll, {});
-  refit.prepare(3.0f);
-  refit.prepare(3.5f);
-  ASSERT_EQ(refit.rebuilds(), 1u);
-  EXPECT_GT(expect_valid_cut_tree(refit, BihConfig{}.cuts), 0u);
-  // Cut from the facts the refit left behind, as a pass of its own would cut it.
-  BihTree tree = refit.tree();
-  EmptySpaceCutScratch scratch;
-  add_empty_space_cuts(tree, refit.leaf_triangles(), BihConfig{}.cuts, scratch);
-  EXPECT_EQ(describe_with_cuts(tree), describe_with_cuts(refit.tree()));
+TEST(EmptySpaceCuts, RefittedTreesKeepTheirCutsUntilTheyLoosen) {
+  // The hand loosens a refitted tree by kRecutGrowth within 7 keyframes.
+  const auto hand = make_builtin_animation("hand");
+  ASSERT_TRUE(hand);
+  RefitStrategy refit(*hand, {});
+  refit.prepare(0.0f);
+  ASSERT_EQ(refit.cut_choices(), 1u);
+  bool kept = false, chosen = false;
+  for (int step = 1; step <= 40 && !(kept && chosen); ++step) {
+    const std::size_t before = refit.cut_choices();
+    refit.prepare(0.5f * float(step));
+    SCOPED_TRACE("step " + std::to_string(step));
+    if (refit.cut_choices() == before) {
+      // Refitted with the tree, tight on their triangles, but chosen for other positions.
+      kept = true;
+      EXPECT_GT(expect_valid_cut_tree(refit, BihConfig{}.cuts, false), 0u);
+      continue;
+    }
+    chosen = true;
+    EXPECT_GT(expect_valid_cut_tree(refit, BihConfig{}.cuts), 0u);
+    // Cut from the facts the refit left behind, as a pass of its own would cut it.
+    BihTree tree = refit.tree();
+    EmptySpaceCutScratch scratch;
+    add_empty_space_cuts(tree, refit.leaf_triangles(), BihConfig{}.cuts, scratch);
+    EXPECT_EQ(describe_with_cuts(tree), describe_with_cuts(refit.tree()));
+  }
+  EXPECT_TRUE(kept);
+  EXPECT_TRUE(chosen);
 }
 
 /// A node source that counts the nodes traversal fetches.

@@ -70,12 +70,18 @@ void RefitStrategy::prepare(float time) {
   frame_.blend(animation_, time);
   // Only a refit tells how loose the tree has become, so a frame that rebuilds pays for one
   // refit as well.
-  rebuilt_this_frame_ =
-      rebuilds_ == 0 || refit_frame_bih(animation_.faces(), frame_, tree_, triangles_, scratch_) >
-                            kRebuildGrowth * built_cost_;
+  const double cost =
+      rebuilds_ == 0 ? 0.0
+                     : refit_frame_bih(animation_.faces(), frame_, tree_, triangles_, scratch_);
+  rebuilt_this_frame_ = rebuilds_ == 0 || cost > kRebuildGrowth * built_cost_;
   if (rebuilt_this_frame_) rebuild();
-  // The refit kept last frame's cuts valid but where they were; they are decided afresh.
-  add_empty_space_cuts(tree_, triangles_, scratch_, config_.cuts, cut_scratch_);
+  // The refit moved the cuts' planes with their triangles, so they stay valid, if no longer
+  // where the rule would put them.
+  if (rebuilt_this_frame_ || cost > kRecutGrowth * cut_cost_) {
+    add_empty_space_cuts(tree_, triangles_, scratch_, config_.cuts, cut_scratch_);
+    cut_cost_ = rebuilt_this_frame_ ? built_cost_ : cost;
+    ++cut_choices_;
+  }
 }
 
 void RefitStrategy::rebuild() {

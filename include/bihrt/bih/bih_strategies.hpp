@@ -75,7 +75,9 @@ class EagerStrategy : public Strategy {
 
 /// Eager's tree, refitted to each new frame instead of rebuilt (refit_frame_bih()), and rebuilt
 /// only once refitting has loosened it too far: when its surface area cost has grown past
-/// kRebuildGrowth times the cost it had when built. Same hits as eager; a frame costs a blend
+/// kRebuildGrowth times the cost it had when built. Its empty-space cuts, refitted with it, are
+/// chosen afresh only once the cost has grown past kRecutGrowth times the cost it had when they
+/// were chosen. Same hits as eager; a frame costs a blend
 /// and one pass over the nodes until the shape has moved far from the built one, but the
 /// refitted tree traces slower than a new one, by more than its box areas suggest (the BIH's
 /// clip planes overlap more as the triangles drift): refit pays where building dominates.
@@ -85,6 +87,12 @@ class RefitStrategy final : public EagerStrategy {
   /// Measured on the built-ins (bihrt bench, 40 frames): 1.5 let the hand's tree loosen until
   /// it traced 1.7x slower than eager's; 1.1 rebuilt so often that little was saved.
   static constexpr double kRebuildGrowth = 1.25;
+  /// Choose the cuts afresh once the refitted tree's cost exceeds its cost at the last choice
+  /// by this factor: about once between builds. Choosing them every frame cost twice the refit
+  /// itself (`bih_build_bench --benchmark_filter=prepare/refit/`: Ben 3.7 against 1.7 ms, the
+  /// hand 0.70 against 0.32) and made the frames 10% faster to trace on the hand, 0-6% on the
+  /// others; never choosing them between builds traced the hand 5% slower than this.
+  static constexpr double kRecutGrowth = 1.1;
 
   using EagerStrategy::EagerStrategy;
 
@@ -94,12 +102,16 @@ class RefitStrategy final : public EagerStrategy {
 
   /// Full builds so far, the first one included.
   std::size_t rebuilds() const { return rebuilds_; }
+  /// Frames whose empty-space cuts were chosen afresh, the builds' included.
+  std::size_t cut_choices() const { return cut_choices_; }
 
  private:
   void rebuild();
 
   double built_cost_ = 0.0;  // the tree's cost right after its last build
+  double cut_cost_ = 0.0;    // the tree's cost when its cuts were last chosen
   std::size_t rebuilds_ = 0;
+  std::size_t cut_choices_ = 0;
   bool rebuilt_this_frame_ = false;
 };
 
