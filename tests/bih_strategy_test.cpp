@@ -237,7 +237,9 @@ TEST(BihHardGeometry, RaysParallelToSplitPlanesAndZeroDirectionComponents) {
 
 TEST(BihStrategies, EagerAndLazyGiveIdenticalHits) {
   const Animation soup = test::make_triangle_soup(4000, 4, 0.3f, 21);
-  EagerStrategy eager(soup, {});
+  BihConfig every_frame_cut;  // as the lazy tree is, for the node counts below
+  every_frame_cut.cuts.min_rays_per_triangle = 0;
+  EagerStrategy eager(soup, every_frame_cut);
   LazyStrategy lazy(soup, {});
   for (float time : {0.0f, 0.8f, 2.5f, 3.0f}) {
     eager.prepare(time);

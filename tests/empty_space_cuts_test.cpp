@@ -252,13 +252,45 @@ TEST(EmptySpaceCuts, ADiagonalStripIsCutAndItsCostFalls) {
   EXPECT_EQ(describe_without_cuts(cut.tree()), describe_without_cuts(uncut.tree()));
 }
 
+TEST(EmptySpaceCuts, EagerCutsAFrameOnlyAfterAFrameOfEnoughRays) {
+  const Animation soup = test::make_triangle_soup(3000, 3, 0.2f, 23);
+  EagerStrategy eager(soup, {});
+  eager.prepare(0.0f);
+  EXPECT_TRUE(eager.cut_this_frame());  // nothing to go by yet
+  EXPECT_GT(compute_tree_stats(eager.tree(), eager.tree().bounds).cuts, 0u);
+  const std::uint32_t per_triangle = BihConfig{}.cuts.min_rays_per_triangle;
+  ASSERT_GT(per_triangle, 1u);
+  // Batches of fewer rays than that per triangle: the next frame's tree has no cuts.
+  const std::vector<Ray> few = test::make_test_rays(soup, 0.0f, soup.triangle_count(), 5);
+  std::vector<Hit> hits(few.size());
+  eager.intersect_batch(few, hits);
+  eager.prepare(1.0f);
+  EXPECT_FALSE(eager.cut_this_frame());
+  EXPECT_EQ(compute_tree_stats(eager.tree(), eager.tree().bounds).cuts, 0u);
+  // Enough of them, counting occlusion batches too: the next frame's is cut.
+  std::vector<std::uint8_t> occluded(few.size());
+  for (std::uint32_t i = 0; i + 1 < per_triangle; ++i) eager.occluded_batch(few, occluded);
+  eager.intersect_batch(few, hits);
+  eager.prepare(2.0f);
+  EXPECT_TRUE(eager.cut_this_frame());
+  EXPECT_GT(expect_valid_cut_tree(eager, BihConfig{}.cuts), 0u);
+  // 0: every frame.
+  BihConfig always;
+  always.cuts.min_rays_per_triangle = 0;
+  EagerStrategy every(soup, always);
+  every.prepare(0.0f);
+  every.prepare(1.0f);
+  EXPECT_TRUE(every.cut_this_frame());
+}
+
 TEST(EmptySpaceCuts, TreesFollowTheRuleAndKeepTheirLeaves) {
   const Animation soup = test::make_triangle_soup(6000, 2, 0.2f, 17);
   const auto doll = make_builtin_animation("doll");
   ASSERT_TRUE(doll);
   for (const Animation* animation : {&soup, &*doll}) {
-    for (const EmptySpaceCutConfig& cuts : {EmptySpaceCutConfig{}, EmptySpaceCutConfig{0.1f, 1, 2},
-                                            EmptySpaceCutConfig{0.5f, 6, 1}}) {
+    for (const EmptySpaceCutConfig& cuts :
+         {EmptySpaceCutConfig{}, EmptySpaceCutConfig{0.1f, 1, 2, 8},
+          EmptySpaceCutConfig{0.5f, 6, 1, 0}}) {
       BihConfig config;
       config.cuts = cuts;
       EagerStrategy cut(*animation, config);
@@ -306,8 +338,9 @@ TEST(EmptySpaceCuts, TheLazyTreeMakesEagersCutsAsItBuilds) {
   const auto doll = make_builtin_animation("doll");
   ASSERT_TRUE(doll);
   for (const Animation* animation : {&soup, &strip, &duplicates, &*doll}) {
-    for (const EmptySpaceCutConfig& cuts : {EmptySpaceCutConfig{}, EmptySpaceCutConfig{0.1f, 1, 2},
-                                            EmptySpaceCutConfig{0.5f, 6, 1}}) {
+    for (const EmptySpaceCutConfig& cuts :
+         {EmptySpaceCutConfig{}, EmptySpaceCutConfig{0.1f, 1, 2, 8},
+          EmptySpaceCutConfig{0.5f, 6, 1, 0}}) {
       SCOPED_TRACE("max cuts " + std::to_string(cuts.max_cuts_per_node));
       BihConfig config;
       config.cuts = cuts;

@@ -38,7 +38,8 @@ TEST(LazyThreads, ThreadsStartedTogetherOnFreshTreesSeeTheEagerHits) {
   // Several levels of nodes over the threshold: prepare() builds the top of the tree in TBB tasks.
   config.parallel_threshold = 700;
   ASSERT_GT(soup.triangle_count(), 4 * config.parallel_threshold);
-  EagerStrategy eager(soup, config);  // the lazy tree expands to eager's, cuts included
+  config.cuts.min_rays_per_triangle = 0;  // eager's tree cut in every frame, as the lazy one is
+  EagerStrategy eager(soup, config);      // the lazy tree expands to eager's, cuts included
   LazyStrategy lazy(soup, config);
   for (int trial = 0; trial < kTrials; ++trial) {
     const float time = 3.0f * float(trial) / float(kTrials);

@@ -73,6 +73,13 @@ void add_strategy_options(CLI::App& command, StrategyOptions& options, bool with
       ->check(CLI::Range(1u, 1u << 20))
       ->capture_default_str();
   command
+      .add_option("--cut-min-rays", options.bih.cuts.min_rays_per_triangle,
+                  "eager: cut a frame's tree only when the frame before traced at least this "
+                  "many rays per triangle (its first frame always), since below that the cuts "
+                  "cost more than they save; 0: every frame")
+      ->check(CLI::Range(0u, 1u << 20))
+      ->capture_default_str();
+  command
       .add_option("--temporal-sah", options.bih.temporal_sah_samples,
                   "precomputed-sah: choose each split by its cost averaged over this many times "
                   "of the keyframe pair (the temporal SAH of Bittner & Meister 2015; 3: t = 0, "

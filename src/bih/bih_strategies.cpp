@@ -23,9 +23,15 @@ EagerStrategy::EagerStrategy(const Animation& animation, const BihConfig& config
 }
 
 void EagerStrategy::prepare(float time) {
+  // The first frame, with no rays to go by, is cut.
+  const std::size_t rays = rays_since_prepare_.exchange(0, std::memory_order_relaxed);
+  cut_this_frame_ =
+      !prepared_ || rays >= config_.cuts.min_rays_per_triangle * animation_.triangle_count();
+  prepared_ = true;
   frame_.blend(animation_, time);
   build_frame_bih(animation_.faces(), frame_, config_, tree_, scratch_, triangles_);
-  add_empty_space_cuts(tree_, triangles_, scratch_, config_.cuts, cut_scratch_);
+  if (cut_this_frame_)
+    add_empty_space_cuts(tree_, triangles_, scratch_, config_.cuts, cut_scratch_);
 }
 
 Hit EagerStrategy::intersect(const Ray& ray) const {
@@ -37,21 +43,25 @@ bool EagerStrategy::occluded(const Ray& ray) const {
 }
 
 void EagerStrategy::intersect_batch(std::span<const Ray> rays, std::span<Hit> hits) const {
+  tally_batch(rays.size());
   intersect_triangles_batch(tree_, tree_.bounds, gathered_triangles(), rays, hits);
 }
 
 void EagerStrategy::intersect_batch_with(const StillPart& still, std::span<const Ray> rays,
                                          std::span<Hit> hits) const {
+  tally_batch(rays.size());
   intersect_triangles_batch(still, tree_, tree_.bounds, gathered_triangles(), rays, hits);
 }
 
 void EagerStrategy::occluded_batch(std::span<const Ray> rays,
                                    std::span<std::uint8_t> occluded) const {
+  tally_batch(rays.size());
   occluded_triangles_batch(tree_, tree_.bounds, gathered_triangles(), rays, occluded);
 }
 
 void EagerStrategy::occluded_batch_with(const StillPart& still, std::span<const Ray> rays,
                                         std::span<std::uint8_t> occluded) const {
+  tally_batch(rays.size());
   occluded_triangles_batch(still, tree_, tree_.bounds, gathered_triangles(), rays, occluded);
 }
 

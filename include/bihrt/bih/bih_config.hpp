@@ -26,6 +26,14 @@ struct EmptySpaceCutConfig {
   std::uint32_t max_cuts_per_node = 3;
   /// Only nodes with at least this many triangles get cuts.
   std::uint32_t min_triangles = 5;
+  /// Eager cuts a frame's tree only when the frame before traced at least this many rays per
+  /// triangle in batches (its first frame always); 0: every frame. The cuts cost about what
+  /// the rays of a frame at 8 rays per triangle save: bihrt bench with and without
+  /// --max-cuts 0 measured 0.7 ms of cuts against 0.65 ms saved on Ben at 800x800 (8 rays
+  /// per triangle), 0.08 against 0.01 on the doll at 200x200 (7), 0.3 against 1.1 on the hand
+  /// at 800x800 (40). The lazy tree, which cuts as it builds, and refit's, which chooses its
+  /// cuts about once between builds, always cut.
+  std::uint32_t min_rays_per_triangle = 8;
 };
 
 /// Whether make_strategy() traces an animation's still triangles in a tree of their own, built

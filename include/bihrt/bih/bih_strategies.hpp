@@ -10,8 +10,9 @@
 //   (temporal_sah.hpp), and several trees per pair, each over a sub-interval of it
 //   (sub_intervals.hpp).
 //
-// Eager's, refit's and the precomputed trees get empty-space cuts (empty_space_cuts.hpp) after
-// every build or refit; the lazy tree, built node by node as rays arrive, has none.
+// Empty-space cuts (empty_space_cuts.hpp): the precomputed trees get them once; eager's tree
+// after a build when the frame before traced enough rays for them to pay; refit's at each build
+// and again once its refits have loosened the tree; the lazy tree, node by node as it builds.
 #pragma once
 
 #include <atomic>
@@ -58,11 +59,16 @@ class EagerStrategy : public Strategy {
   }
 
   const BihTree& tree() const { return tree_; }
+  /// Whether this frame's tree has empty-space cuts (EmptySpaceCutConfig::min_rays_per_triangle).
+  bool cut_this_frame() const { return cut_this_frame_; }
   /// The frame's triangles in leaf-slot order, beside tree().prim_ids.
   std::span<const TriangleVertices> leaf_triangles() const { return triangles_; }
 
  protected:
   GatheredTriangles gathered_triangles() const { return {tree_.prim_ids, triangles_}; }
+  void tally_batch(std::size_t rays) const {
+    rays_since_prepare_.fetch_add(rays, std::memory_order_relaxed);
+  }
 
   const Animation& animation_;
   BihConfig config_;
@@ -71,6 +77,10 @@ class EagerStrategy : public Strategy {
   BihTree tree_;
   std::vector<TriangleVertices> triangles_;  // the frame's triangles in leaf order
   EmptySpaceCutScratch cut_scratch_;
+  bool prepared_ = false;
+  bool cut_this_frame_ = false;
+  // Rays traced in batches since the last prepare(): what decides whether cuts pay.
+  mutable std::atomic<std::size_t> rays_since_prepare_{0};
 };
 
 /// Eager's tree, refitted to each new frame instead of rebuilt (refit_frame_bih()), and rebuilt
