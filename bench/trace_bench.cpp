@@ -176,7 +176,13 @@ Result<std::unique_ptr<Strategy>> make_any_strategy(std::string_view name,
 #ifdef BIHRT_WITH_EMBREE
   if (name.starts_with("embree-")) return make_embree_strategy(name, animation);
 #endif
-  return make_strategy(name, animation);
+  // Eager's tree cut in every frame: one frame of this bench's occlusion rays is too few for
+  // the cuts to pay (EmptySpaceCutConfig::min_rays_per_triangle), which a frame of the
+  // renderer's primary, shadow and AO rays together is not; the kernels are measured on the
+  // trees a playback traces.
+  BihConfig config;
+  config.cuts.min_rays_per_triangle = 0;
+  return make_strategy(name, animation, config);
 }
 
 bool is_embree(std::string_view strategy) {
