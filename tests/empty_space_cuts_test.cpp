@@ -274,6 +274,12 @@ TEST(EmptySpaceCuts, EagerCutsAFrameOnlyAfterAFrameOfEnoughRays) {
   eager.prepare(2.0f);
   EXPECT_TRUE(eager.cut_this_frame());
   EXPECT_GT(expect_valid_cut_tree(eager, BihConfig{}.cuts), 0u);
+  // No batch at all, as after idling under auto: nothing to go by, so cut.
+  eager.intersect_batch(few, hits);
+  eager.prepare(2.5f);
+  ASSERT_FALSE(eager.cut_this_frame());
+  eager.prepare(3.0f);
+  EXPECT_TRUE(eager.cut_this_frame());
   // 0: every frame.
   BihConfig always;
   always.cuts.min_rays_per_triangle = 0;

@@ -75,7 +75,7 @@ void add_strategy_options(CLI::App& command, StrategyOptions& options, bool with
   command
       .add_option("--cut-min-rays", options.bih.cuts.min_rays_per_triangle,
                   "eager: cut a frame's tree only when the frame before traced at least this "
-                  "many rays per triangle (its first frame always), since below that the cuts "
+                  "many rays per triangle (or none, as a first frame), since below that the cuts "
                   "cost more than they save; 0: every frame")
       ->check(CLI::Range(0u, 1u << 20))
       ->capture_default_str();

@@ -23,11 +23,11 @@ EagerStrategy::EagerStrategy(const Animation& animation, const BihConfig& config
 }
 
 void EagerStrategy::prepare(float time) {
-  // The first frame, with no rays to go by, is cut.
+  // A frame after one without batches (the first, one after idling under auto, or a caller
+  // tracing single rays) has no rays to go by, and is cut.
   const std::size_t rays = rays_since_prepare_.exchange(0, std::memory_order_relaxed);
   cut_this_frame_ =
-      !prepared_ || rays >= config_.cuts.min_rays_per_triangle * animation_.triangle_count();
-  prepared_ = true;
+      rays == 0 || rays >= config_.cuts.min_rays_per_triangle * animation_.triangle_count();
   frame_.blend(animation_, time);
   build_frame_bih(animation_.faces(), frame_, config_, tree_, scratch_, triangles_);
   if (cut_this_frame_)

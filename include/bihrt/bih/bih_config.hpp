@@ -27,8 +27,8 @@ struct EmptySpaceCutConfig {
   /// Only nodes with at least this many triangles get cuts.
   std::uint32_t min_triangles = 5;
   /// Eager cuts a frame's tree only when the frame before traced at least this many rays per
-  /// triangle in batches (its first frame always); 0: every frame. The cuts cost about what
-  /// the rays of a frame at 8 rays per triangle save: bihrt bench with and without
+  /// triangle in batches, or none (no rays to go by: a first frame); 0: every frame. The cuts cost
+  /// about what the rays of a frame at 8 rays per triangle save: bihrt bench with and without
   /// --max-cuts 0 measured 0.7 ms of cuts against 0.65 ms saved on Ben at 800x800 (8 rays
   /// per triangle), 0.08 against 0.01 on the doll at 200x200 (7), 0.3 against 1.1 on the hand
   /// at 800x800 (40). The lazy tree, which cuts as it builds, and refit's, which chooses its

@@ -77,7 +77,6 @@ class EagerStrategy : public Strategy {
   BihTree tree_;
   std::vector<TriangleVertices> triangles_;  // the frame's triangles in leaf order
   EmptySpaceCutScratch cut_scratch_;
-  bool prepared_ = false;
   bool cut_this_frame_ = false;
   // Rays traced in batches since the last prepare(): what decides whether cuts pay.
   mutable std::atomic<std::size_t> rays_since_prepare_{0};
