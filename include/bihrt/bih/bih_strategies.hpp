@@ -97,8 +97,8 @@ class RefitStrategy final : public EagerStrategy {
   /// it traced 1.7x slower than eager's; 1.1 rebuilt so often that little was saved.
   static constexpr double kRebuildGrowth = 1.25;
   /// Choose the cuts afresh once the refitted tree's cost exceeds its cost at the last choice
-  /// by this factor: about once between builds. Choosing them every frame cost twice the refit
-  /// itself (`bih_build_bench --benchmark_filter=prepare/refit/`: Ben 3.7 against 1.7 ms, the
+  /// by this factor: about once between builds. Choosing them every frame doubled the prepare
+  /// (`bih_build_bench --benchmark_filter=prepare/refit/`: Ben 3.7 against 1.7 ms, the
   /// hand 0.70 against 0.32) and made the frames 10% faster to trace on the hand, 0-6% on the
   /// others; never choosing them between builds traced the hand 5% slower than this.
   static constexpr double kRecutGrowth = 1.1;
