@@ -109,14 +109,9 @@ StillPartsApartStrategy::StillPartsApartStrategy(const Animation& animation,
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
-Hit StillPartsApartStrategy::moving_hit(Hit hit) const {
-  if (hit.found()) hit.prim = moving_->prims[hit.prim];
-  return hit;
-}
-
 Hit StillPartsApartStrategy::intersect(const Ray& ray) const {
   const Hit still = intersect_triangles(still_tree_, still_tree_.bounds, still_triangles(), ray);
-  return nearer(still, moving_hit(inner_->intersect(ray)));
+  return nearer(still, still_part().in_whole_mesh(inner_->intersect(ray)));
 }
 
 bool StillPartsApartStrategy::occluded(const Ray& ray) const {

@@ -36,11 +36,8 @@ void Strategy::intersect_batch_with(const StillPart& still, std::span<const Ray>
     if (scratch.still_hits[i].found())
       scratch.rays[i].tmax = next_float_up(scratch.still_hits[i].t);
   intersect_batch(scratch.rays, hits);
-  for (std::size_t i = 0; i < rays.size(); ++i) {
-    Hit own = hits[i];
-    if (own.found()) own.prim = still.moving_names[own.prim];
-    hits[i] = nearer(scratch.still_hits[i], own);
-  }
+  for (std::size_t i = 0; i < rays.size(); ++i)
+    hits[i] = nearer(scratch.still_hits[i], still.in_whole_mesh(hits[i]));
 }
 
 void Strategy::occluded_batch_with(const StillPart& still, std::span<const Ray> rays,

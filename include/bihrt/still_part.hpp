@@ -24,6 +24,12 @@ struct StillPart {
   std::span<const std::uint32_t> moving_names;
   /// is_still[p]: whether triangle p of the whole mesh is in the still tree.
   std::span<const std::uint8_t> is_still;
+
+  /// A hit of the moving part, its triangle named as in the whole mesh.
+  Hit in_whole_mesh(Hit moving) const {
+    if (moving.found()) moving.prim = moving_names[moving.prim];
+    return moving;
+  }
 };
 
 /// The nearer of two hits of one ray, the lower triangle index on a tie: what one structure

@@ -65,8 +65,6 @@ class StillPartsApartStrategy final : public Strategy {
   StillPart still_part() const {
     return {still_tree_, still_triangles(), moving_->prims, is_still_};
   }
-  /// The moving part's answer with its triangle named in the whole animation.
-  Hit moving_hit(Hit hit) const;
 
   std::unique_ptr<MovingPart> moving_;
   std::unique_ptr<Strategy> inner_;

@@ -47,11 +47,11 @@ namespace bihrt::simd {
 /// The most trees a packet traces in turn: a still part's, and the strategy's own.
 inline constexpr int kMaxTrees = 2;
 
-/// One tree of the scene a packet traces: its node source, its box and its leaf triangles.
+/// One tree of the scene a packet traces: its node source and its leaf triangles (its box is
+/// the set-up's, PacketRays::set_up).
 template <class Nodes, class Triangles>
 struct TreePart {
   const Nodes& nodes;
-  const BBox& bounds;
   const Triangles& triangles;
 };
 
@@ -424,7 +424,7 @@ class NearestLanes {
   using M = typename L::Mask;
   using I = typename L::Int;
 
-  NearestLanes(const PacketRays<L>& rays)
+  explicit NearestLanes(const PacketRays<L>& rays)
       : nearest_(L::load(rays.tmax)),
         bound_(nearest_),
         prim_(L::broadcast_int(kNoPrim)),
@@ -650,7 +650,7 @@ void trace_in_packets(std::span<const Ray> rays, std::span<Out> answers,
 template <class L, class Nodes, class Triangles>
 void intersect_packets(const Nodes& nodes, const BBox& bounds, const Triangles& triangles,
                        std::span<const Ray> rays, std::span<Hit> hits) {
-  const TreePart<Nodes, Triangles> tree{nodes, bounds, triangles};
+  const TreePart<Nodes, Triangles> tree{nodes, triangles};
   trace_in_packets<L>(
       rays, hits, std::span(&bounds, 1), Hit{},
       [&](const PacketRays<L>& chunk, LaneBits lanes, Hit* out) {
@@ -665,8 +665,8 @@ template <class L, class Nodes, class Triangles>
 void intersect_packets(const StillPart& still, const Nodes& nodes, const BBox& bounds,
                        const Triangles& triangles, std::span<const Ray> rays, std::span<Hit> hits) {
   const RenamedTriangles<Triangles> renamed{triangles, still.moving_names};
-  const TreePart<BihTree, GatheredTriangles> first{still.tree, still.tree.bounds, still.triangles};
-  const TreePart<Nodes, RenamedTriangles<Triangles>> second{nodes, bounds, renamed};
+  const TreePart<BihTree, GatheredTriangles> first{still.tree, still.triangles};
+  const TreePart<Nodes, RenamedTriangles<Triangles>> second{nodes, renamed};
   const BBox boxes[] = {still.tree.bounds, bounds};
   trace_in_packets<L>(
       rays, hits, boxes, Hit{},
@@ -680,7 +680,7 @@ void intersect_packets(const StillPart& still, const Nodes& nodes, const BBox& b
 template <class L, class Nodes, class Triangles>
 void occluded_packets(const Nodes& nodes, const BBox& bounds, const Triangles& triangles,
                       std::span<const Ray> rays, std::span<std::uint8_t> occluded) {
-  const TreePart<Nodes, Triangles> tree{nodes, bounds, triangles};
+  const TreePart<Nodes, Triangles> tree{nodes, triangles};
   trace_in_packets<L>(
       rays, occluded, std::span(&bounds, 1), std::uint8_t{0},
       [&](const PacketRays<L>& chunk, LaneBits lanes, std::uint8_t* out) {
@@ -697,8 +697,8 @@ template <class L, class Nodes, class Triangles>
 void occluded_packets(const StillPart& still, const Nodes& nodes, const BBox& bounds,
                       const Triangles& triangles, std::span<const Ray> rays,
                       std::span<std::uint8_t> occluded) {
-  const TreePart<BihTree, GatheredTriangles> first{still.tree, still.tree.bounds, still.triangles};
-  const TreePart<Nodes, Triangles> second{nodes, bounds, triangles};
+  const TreePart<BihTree, GatheredTriangles> first{still.tree, still.triangles};
+  const TreePart<Nodes, Triangles> second{nodes, triangles};
   const BBox boxes[] = {still.tree.bounds, bounds};
   trace_in_packets<L>(
       rays, occluded, boxes, std::uint8_t{0},
