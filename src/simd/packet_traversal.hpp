@@ -263,6 +263,12 @@ void traverse_packet(const Nodes& nodes, const Packet<L>& packet, typename L::Ma
   int top = 0;
   std::uint32_t index = 0;
   M mask = lanes;
+  // The scalar traversal widens each interval end by kIntervalSlack times its own size. A
+  // plane's distance t is off by a few ulps of |t|, and only distances within the lane's
+  // segment decide anything (one beyond it loses the min or max below): so one widening per
+  // lane, by kIntervalSlack times the largest |t| of the segment, is as conservative, and
+  // takes one add per interval end where widen_up takes three dependent operations.
+  const F slack = L::mul(L::max(L::abs(tnear), L::abs(tfar)), L::broadcast(detail::kIntervalSlack));
   for (;;) {
     BihNode node = nodes.node(index);
     bool reached_leaf = true;
@@ -275,8 +281,8 @@ void traverse_packet(const Nodes& nodes, const Packet<L>& packet, typename L::Ma
       const bool down = packet.down[axis];
       const std::uint32_t near_child = down ? node.right_child() : node.left_child();
       const std::uint32_t far_child = down ? node.left_child() : node.right_child();
-      const F near_end = widen_up<L>(L::min(down ? t_right : t_left, tfar));
-      const F far_start = widen_down<L>(L::max(down ? t_left : t_right, tnear));
+      const F near_end = L::add(L::min(down ? t_right : t_left, tfar), slack);
+      const F far_start = L::sub(L::max(down ? t_left : t_right, tnear), slack);
       const M visit_near = L::mask_and(mask, L::less_equal(tnear, near_end));
       const M visit_far = L::mask_and(mask, L::less_equal(far_start, tfar));
       if (L::any(visit_near)) {
