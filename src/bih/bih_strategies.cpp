@@ -80,15 +80,16 @@ void RefitStrategy::prepare(float time) {
   frame_.blend(animation_, time);
   // Only a refit tells how loose the tree has become, so a frame that rebuilds pays for one
   // refit as well.
-  const double cost =
-      rebuilds_ == 0 ? 0.0
-                     : refit_frame_bih(animation_.faces(), frame_, tree_, triangles_, scratch_);
+  const double cost = rebuilds_ == 0 ? 0.0
+                                     : refit_frame_bih(animation_.faces(), frame_, tree_,
+                                                       triangles_, scratch_, true, &refit_order_);
   rebuilt_this_frame_ = rebuilds_ == 0 || cost > kRebuildGrowth * built_cost_;
   if (rebuilt_this_frame_) rebuild();
   // The refit moved the cuts' planes with their triangles, so they stay valid, if no longer
   // where the rule would put them.
   if (rebuilt_this_frame_ || cost > kRecutGrowth * cut_cost_) {
     add_empty_space_cuts(tree_, triangles_, scratch_, config_.cuts, cut_scratch_);
+    refit_order_.clear();
     cut_cost_ = rebuilt_this_frame_ ? built_cost_ : cost;
     ++cut_choices_;
   }
@@ -96,8 +97,10 @@ void RefitStrategy::prepare(float time) {
 
 void RefitStrategy::rebuild() {
   build_frame_bih(animation_.faces(), frame_, config_, tree_, scratch_, triangles_);
+  refit_order_.clear();
   // The same measure as a refit's, so that the two compare; the planes come out unchanged.
-  built_cost_ = refit_frame_bih(animation_.faces(), frame_, tree_, triangles_, scratch_, false);
+  built_cost_ = refit_frame_bih(animation_.faces(), frame_, tree_, triangles_, scratch_, false,
+                                &refit_order_);
   ++rebuilds_;
 }
 

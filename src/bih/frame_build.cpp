@@ -94,7 +94,33 @@ void build_from_refs(std::span<const Face> faces, const BlendedFrame& frame,
       });
 }
 
-/// The bottom-up pass of refit_frame_bih().
+/// Appends the nodes of the subtree at `index` to `out` in post-order.
+void append_post_order(const BihTree& tree, std::uint32_t index, std::vector<std::uint32_t>& out) {
+  const BihNode node = tree.nodes[index];
+  if (!node.is_leaf()) {
+    append_post_order(tree, node.left_child(), out);
+    append_post_order(tree, node.right_child(), out);
+  }
+  out.push_back(index);
+}
+
+void make_refit_order(const BihTree& tree, std::uint32_t index, std::uint32_t depth,
+                      RefitOrder& order) {
+  if (depth == RefitOrder::kTaskDepth) {
+    const auto begin = std::uint32_t(order.nodes.size());
+    append_post_order(tree, index, order.nodes);
+    order.tasks.push_back({begin, std::uint32_t(order.nodes.size())});
+    return;
+  }
+  const BihNode node = tree.nodes[index];
+  if (!node.is_leaf()) {
+    make_refit_order(tree, node.left_child(), depth + 1, order);
+    make_refit_order(tree, node.right_child(), depth + 1, order);
+  }
+  order.top.push_back(index);
+}
+
+/// One node of refit_frame_bih()'s sweeps, its children already refitted.
 class Refit {
  public:
   Refit(std::span<const Face> faces, const BlendedFrame& frame, BihTree& tree,
@@ -106,52 +132,43 @@ class Refit {
         facts_(facts),
         regather_(regather) {}
 
-  struct Subtree {
-    BBox box;
-    double looseness = 0.0;  ///< the sum refit_frame_bih() returns, before dividing by the root
-    std::uint32_t triangles = 0;
-    std::uint32_t height = 0;  ///< levels below, cuts not counted
-  };
-
-  /// Refits node `index` and everything below it into `out` (an out-parameter for the reason
-  /// given at SortedBuild::build).
-  void visit(std::uint32_t index, std::uint32_t depth, Subtree& out) {
+  /// Refits node `index` from its children's facts (or a leaf from its triangles), leaves its
+  /// own facts, and returns its term of the looseness sum (refit_frame_bih()).
+  double node(std::uint32_t index) {
     const BihNode node = tree_.nodes[index];
-    if (node.is_leaf()) return leaf(index, node, out);
-    Subtree right;
-    if (depth < kParallelDepth) {
-      tbb::parallel_invoke([&] { visit(node.left_child(), depth + 1, out); },
-                           [&] { visit(node.right_child(), depth + 1, right); });
-    } else {
-      visit(node.left_child(), depth + 1, out);
-      visit(node.right_child(), depth + 1, right);
-    }
+    if (node.is_leaf()) return leaf(index, node);
+    const NodeFacts& left = facts_[node.left_child()];
+    const NodeFacts& right = facts_[node.right_child()];
     const int axis = node.axis();
     tree_.nodes[index] =
-        BihNode::inner(axis, node.left_child(), out.box.max[axis], right.box.min[axis]);
-    out.box.extend(right.box);
+        BihNode::inner(axis, node.left_child(), left.box.max[axis], right.box.min[axis]);
     // A cut (empty_space_cuts.hpp) has its kept child's box: counting it would make the
     // measure depend on how many cuts the last frame made, when it is meant to tell how far
     // the built tree has loosened.
-    out.looseness += right.looseness + (node.is_cut() ? 0.0 : out.box.half_area());
-    out.triangles += right.triangles;
-    out.height = std::max(out.height, right.height) + (node.is_cut() ? 0 : 1);
-    facts_[index] = {out.box, out.triangles, out.height};
+    const bool cut = node.is_cut();
+    NodeFacts& facts = facts_[index];
+    facts = {united(left.box, right.box), left.triangles + right.triangles,
+             std::max(left.height, right.height) + (cut ? 0 : 1)};
+    return cut ? 0.0 : facts.box.half_area();
+  }
+
+  /// node() over `indices` in turn: the sum of their terms.
+  double sweep(std::span<const std::uint32_t> indices) {
+    double looseness = 0.0;
+    for (const std::uint32_t index : indices) looseness += node(index);
+    return looseness;
   }
 
  private:
-  /// The top levels, 2^kParallelDepth subtrees, are refitted as parallel tasks.
-  static constexpr std::uint32_t kParallelDepth = 5;
-
-  void leaf(std::uint32_t index, const BihNode& node, Subtree& out) {
+  double leaf(std::uint32_t index, const BihNode& node) {
     BBox box;
     for (std::uint32_t slot = node.first_prim(); slot < node.first_prim() + node.prim_count();
          ++slot) {
       if (regather_) triangles_[slot] = slot_vertices(faces_, frame_.positions, tree_, slot);
       box.extend(box_of(triangles_[slot]));
     }
-    out = {box, double(node.prim_count()) * box.half_area(), node.prim_count(), 0};
     facts_[index] = {box, node.prim_count(), 0};
+    return double(node.prim_count()) * box.half_area();
   }
 
   std::span<const Face> faces_;
@@ -202,14 +219,25 @@ void build_frame_bih(std::span<const Face> faces, const BlendedFrame& frame,
 
 double refit_frame_bih(std::span<const Face> faces, const BlendedFrame& frame, BihTree& tree,
                        std::span<TriangleVertices> triangles, BihBuildScratch& scratch,
-                       bool regather) {
+                       bool regather, RefitOrder* order) {
   tree.bounds = frame.bounds;
   if (tree.prim_ids.empty()) return 0.0;
   if (scratch.node_facts.size() < tree.node_slots) scratch.node_facts.resize(tree.node_slots);
-  Refit::Subtree root;
-  Refit(faces, frame, tree, triangles, scratch.node_facts, regather).visit(0, 0, root);
-  const double root_area = root.box.half_area();
-  return root_area > 0.0 ? root.looseness / root_area : 0.0;
+  RefitOrder own_order;
+  if (order == nullptr) order = &own_order;
+  if (order->empty()) make_refit_order(tree, 0, 0, *order);
+  Refit refit(faces, frame, tree, triangles, scratch.node_facts, regather);
+  // Each task's sum apart, then added in order: the same looseness in every run.
+  std::vector<double> task_sums(order->tasks.size());
+  tbb::parallel_for(std::size_t(0), order->tasks.size(), [&](std::size_t k) {
+    const RefitOrder::Run run = order->tasks[k];
+    task_sums[k] = refit.sweep(std::span(order->nodes).subspan(run.begin, run.end - run.begin));
+  });
+  double looseness = 0.0;
+  for (const double sum : task_sums) looseness += sum;
+  looseness += refit.sweep(order->top);
+  const double root_area = scratch.node_facts[0].box.half_area();
+  return root_area > 0.0 ? looseness / root_area : 0.0;
 }
 
 }  // namespace bihrt

@@ -122,6 +122,7 @@ class RefitStrategy final : public EagerStrategy {
   std::size_t rebuilds_ = 0;
   std::size_t cut_choices_ = 0;
   bool rebuilt_this_frame_ = false;
+  RefitOrder refit_order_;  // made again after each build and each choice of cuts
 };
 
 class LazyStrategy final : public Strategy {

@@ -7,6 +7,7 @@
 // vertices, with no array of boxes in between.
 #pragma once
 
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -39,6 +40,29 @@ void build_frame_bih(std::span<const Face> faces, const BlendedFrame& frame,
                      const BihConfig& config, BihTree& tree, BihBuildScratch& scratch,
                      std::vector<TriangleVertices>& triangles);
 
+/// The nodes of a tree in the order refit_frame_bih() visits them: children before parents
+/// (post-order), as linear sweeps rather than a recursion, which costs more per node than a
+/// refit's own work. The subtrees at depth kTaskDepth are the parallel tasks; each is a
+/// contiguous run of `nodes`, its root last. The nodes above them come in `top`. Valid for the
+/// tree it was made for until its nodes change (a build, cuts); empty means not made yet.
+struct RefitOrder {
+  static constexpr std::uint32_t kTaskDepth = 5;
+
+  struct Run {
+    std::uint32_t begin, end;
+  };
+  std::vector<std::uint32_t> nodes;
+  std::vector<Run> tasks;
+  std::vector<std::uint32_t> top;
+
+  bool empty() const { return top.empty(); }
+  void clear() {
+    nodes.clear();
+    tasks.clear();
+    top.clear();
+  }
+};
+
 /// Refits a tree from build_frame_bih() to a new frame of the same animation: the same nodes
 /// and leaves, with every clip plane and leaf triangle recomputed from the frame's positions,
 /// which makes it a valid BIH of the new shape however far the triangles moved. Much cheaper
@@ -49,9 +73,10 @@ void build_frame_bih(std::span<const Face> faces, const BlendedFrame& frame,
 /// when to rebuild). With `regather` false the leaf triangles are taken as they are (they
 /// already hold the frame's vertices), and only the planes and the looseness are computed.
 /// Like a build, leaves each node's facts in scratch.node_facts for the empty-space cuts; a
-/// tree with cuts is refitted with them (their empty sides stay at infinity).
+/// tree with cuts is refitted with them (their empty sides stay at infinity). `order` is the
+/// tree's RefitOrder, made here if empty; without one, a temporary one is made.
 double refit_frame_bih(std::span<const Face> faces, const BlendedFrame& frame, BihTree& tree,
                        std::span<TriangleVertices> triangles, BihBuildScratch& scratch,
-                       bool regather = true);
+                       bool regather = true, RefitOrder* order = nullptr);
 
 }  // namespace bihrt
