@@ -113,6 +113,9 @@ class RefitStrategy final : public EagerStrategy {
   std::size_t rebuilds() const { return rebuilds_; }
   /// Frames whose empty-space cuts were chosen afresh, the builds' included.
   std::size_t cut_choices() const { return cut_choices_; }
+  std::size_t memory_bytes() const override {
+    return EagerStrategy::memory_bytes() + refit_order_.memory_bytes();
+  }
 
  private:
   void rebuild();

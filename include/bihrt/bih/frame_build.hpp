@@ -7,6 +7,7 @@
 // vertices, with no array of boxes in between.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -56,6 +57,9 @@ struct RefitOrder {
   std::vector<std::uint32_t> top;
 
   bool empty() const { return top.empty(); }
+  std::size_t memory_bytes() const {
+    return (nodes.size() + top.size()) * sizeof(std::uint32_t) + tasks.size() * sizeof(Run);
+  }
   void clear() {
     nodes.clear();
     tasks.clear();
