@@ -123,9 +123,9 @@ void make_refit_order(const BihTree& tree, std::uint32_t index, std::uint32_t de
 /// One node of refit_frame_bih()'s sweeps, its children already refitted.
 class Refit {
  public:
-  Refit(std::span<const Face> faces, const BlendedFrame& frame, BihTree& tree,
+  Refit(std::span<const Face> slot_faces, const BlendedFrame& frame, BihTree& tree,
         std::span<TriangleVertices> triangles, std::span<NodeFacts> facts, bool regather)
-      : faces_(faces),
+      : slot_faces_(slot_faces),
         frame_(frame),
         tree_(tree),
         triangles_(triangles),
@@ -164,14 +164,14 @@ class Refit {
     BBox box;
     for (std::uint32_t slot = node.first_prim(); slot < node.first_prim() + node.prim_count();
          ++slot) {
-      if (regather_) triangles_[slot] = slot_vertices(faces_, frame_.positions, tree_, slot);
+      if (regather_) triangles_[slot] = vertices_of(slot_faces_[slot], frame_.positions);
       box.extend(box_of(triangles_[slot]));
     }
     facts_[index] = {box, node.prim_count(), 0};
     return double(node.prim_count()) * box.half_area();
   }
 
-  std::span<const Face> faces_;
+  std::span<const Face> slot_faces_;
   const BlendedFrame& frame_;
   BihTree& tree_;
   std::span<TriangleVertices> triangles_;
@@ -225,8 +225,13 @@ double refit_frame_bih(std::span<const Face> faces, const BlendedFrame& frame, B
   if (scratch.node_facts.size() < tree.node_slots) scratch.node_facts.resize(tree.node_slots);
   RefitOrder own_order;
   if (order == nullptr) order = &own_order;
-  if (order->empty()) make_refit_order(tree, 0, 0, *order);
-  Refit refit(faces, frame, tree, triangles, scratch.node_facts, regather);
+  if (order->empty()) {
+    make_refit_order(tree, 0, 0, *order);
+    order->slot_faces.resize(tree.prim_ids.size());
+    for (std::size_t slot = 0; slot < tree.prim_ids.size(); ++slot)
+      order->slot_faces[slot] = faces[tree.prim_ids[slot]];
+  }
+  Refit refit(order->slot_faces, frame, tree, triangles, scratch.node_facts, regather);
   // Each task's sum apart, then added in order: the same looseness in every run.
   std::vector<double> task_sums(order->tasks.size());
   tbb::parallel_for(std::size_t(0), order->tasks.size(), [&](std::size_t k) {

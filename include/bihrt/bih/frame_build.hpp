@@ -55,15 +55,18 @@ struct RefitOrder {
   std::vector<std::uint32_t> nodes;
   std::vector<Run> tasks;
   std::vector<std::uint32_t> top;
+  std::vector<Face> slot_faces;  ///< the face of each leaf slot: read in order, not through ids
 
   bool empty() const { return top.empty(); }
   std::size_t memory_bytes() const {
-    return (nodes.size() + top.size()) * sizeof(std::uint32_t) + tasks.size() * sizeof(Run);
+    return (nodes.size() + top.size()) * sizeof(std::uint32_t) + tasks.size() * sizeof(Run) +
+           slot_faces.size() * sizeof(Face);
   }
   void clear() {
     nodes.clear();
     tasks.clear();
     top.clear();
+    slot_faces.clear();
   }
 };
 
