@@ -47,8 +47,9 @@ std::optional<AutoChoice> unmeasured(const AutoEstimates& estimates,
 }
 
 // The frames a loser predicted `ratio` times dearer than the best may idle before it is
-// measured again.
-double remeasure_period(double ratio) {
+// measured again, having been measured in `frames_measured` frames.
+double remeasure_period(double ratio, std::uint32_t frames_measured) {
+  if (frames_measured <= 1) return ratio < kAutoColdFactor ? 1.0 : double(kAutoRemeasureFrames);
   return std::min(double(kAutoRemeasureFrames) * std::max(ratio * ratio, 1.0),
                   double(kAutoMaxRemeasureFrames));
 }
@@ -109,8 +110,9 @@ AutoDecision choose_among(const AutoEstimates& estimates) {
   for (const AutoChoice c : kAutoChoices) {
     const auto ms = predicted_frame_ms(estimates, c);
     if (c == best || !ms) continue;
-    const double ratio = best_ms > 0.0 && estimates[c].frames_measured > 1 ? *ms / best_ms : 1.0;
-    if (double(estimates[c].frames_idle) < remeasure_period(ratio)) continue;
+    const double ratio = best_ms > 0.0 ? *ms / best_ms : 1.0;
+    if (double(estimates[c].frames_idle) < remeasure_period(ratio, estimates[c].frames_measured))
+      continue;
     if (!due || estimates[c].frames_idle > estimates[*due].frames_idle) due = c;
   }
   if (due) return {*due, AutoReason::kRemeasure, {}};

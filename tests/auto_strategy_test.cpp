@@ -279,6 +279,22 @@ TEST(AutoDecision, RemeasuresALoserSoonerTheCloserItIs) {
   EXPECT_EQ(choose_auto_strategy(once), AutoChoice::kPrecomputed);
   once[AutoChoice::kLazy].frames_idle = kAutoRemeasureFrames;
   EXPECT_EQ(choose_auto_strategy(once), AutoChoice::kLazy);
+  // Unless that figure is within kAutoColdFactor of the best's: then the loser may be the best,
+  // and is measured again once the best has served a frame. At 1000 rays: precomputed 0.18 ms,
+  // refit 2.168 (12 times dearer), eager 5.16; lazy 0.675 (3.75 times) at first.
+  AutoEstimates cold = measured(1000, kCosts, 1);
+  cold[AutoChoice::kPrecomputed].frames_idle = 0;
+  for (const AutoChoice c : kAutoChoices) cold[c].frames_measured = 1;
+  EXPECT_EQ(choose_auto_strategy(cold), AutoChoice::kPrecomputed);
+  cold[AutoChoice::kLazy].prepare_ms = 0.0;
+  cold[AutoChoice::kLazy].ms_per_ray = 0.3e-3;  // 0.3 ms: within twice 0.18
+  EXPECT_EQ(decide_auto_strategy(cold).choice, AutoChoice::kLazy);
+  EXPECT_EQ(decide_auto_strategy(cold).reason, AutoReason::kRemeasure);
+  cold[AutoChoice::kLazy].frames_measured = 2;  // measured twice: it waits its period
+  EXPECT_EQ(choose_auto_strategy(cold), AutoChoice::kPrecomputed);
+  cold[AutoChoice::kLazy].frames_measured = 1;
+  cold[AutoChoice::kLazy].ms_per_ray = 0.4e-3;  // 0.4 ms: more than twice 0.18
+  EXPECT_EQ(choose_auto_strategy(cold), AutoChoice::kPrecomputed);
 }
 
 TEST(AutoDecision, SaysWhatItChoseAndWhy) {

@@ -54,6 +54,11 @@ std::string_view auto_choice_name(AutoChoice choice);
 inline constexpr std::uint32_t kAutoRemeasureFrames = 16;
 inline constexpr std::uint32_t kAutoMaxRemeasureFrames = 256;
 
+/// How much dearer than the truth a loser's figure from one (cold) frame may be: one predicted
+/// within this factor of the best may be the best, and is measured again once the best has
+/// served a frame, rather than after kAutoRemeasureFrames.
+inline constexpr double kAutoColdFactor = 2.0;
+
 /// A frame with this many times more (or fewer) rays than the one before, as when the image
 /// size changes, makes the idle strategies' costs per ray provisional (re-checked as if
 /// measured in one frame).
