@@ -257,10 +257,10 @@ TEST(BihTree, RefitRebuildsTheFirstFrameItsCostPassesTheThreshold) {
     EXPECT_EQ(refit.frame_counters().nodes_built, rebuild ? shadow.node_count : 0u);
   }
   // The walk crossed the threshold more than once, and came close to it on both sides: a
-  // threshold of 1.1 or 1.5 would have decided some of these frames otherwise.
+  // threshold of 1.05 or 1.25 would have decided some of these frames otherwise.
   EXPECT_GE(rebuilds, 3u);
-  EXPECT_GT(highest_kept, 1.1);
-  EXPECT_LT(lowest_rebuilt, 1.5);
+  EXPECT_GT(highest_kept, 1.05);
+  EXPECT_LT(lowest_rebuilt, 1.25);
 }
 
 TEST(BihConfigLimits, MaxDepthBeyondTheTraversalStackIsRefused) {

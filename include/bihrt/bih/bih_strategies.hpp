@@ -93,9 +93,12 @@ class EagerStrategy : public Strategy {
 class RefitStrategy final : public EagerStrategy {
  public:
   /// Rebuild once the refitted tree's cost exceeds the freshly built tree's by this factor.
-  /// Measured on the built-ins (bihrt bench, 40 frames): 1.5 let the hand's tree loosen until
-  /// it traced 1.7x slower than eager's; 1.1 rebuilt so often that little was saved.
-  static constexpr double kRebuildGrowth = 1.25;
+  /// Measured on the built-ins (bihrt bench, alternated): against 1.25, 1.1 made the hand 4%
+  /// faster at 200x200 and 7% at 800x800 (its refitted tree traced 1.1-1.3x slower than a
+  /// new one), and the others level (Ben's tree never loosens that far); 1.05 rebuilt so often
+  /// that the hand lost half of that again. (1.5 had let the hand's tree loosen until it traced
+  /// 1.7x slower than eager's.)
+  static constexpr double kRebuildGrowth = 1.1;
   /// Choose the cuts afresh once the refitted tree's cost exceeds its cost at the last choice
   /// by this factor: about once between builds. Choosing them every frame doubled the prepare
   /// (`bih_build_bench --benchmark_filter=prepare/refit/`: Ben 3.7 against 1.7 ms, the
