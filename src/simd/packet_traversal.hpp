@@ -149,17 +149,13 @@ struct PacketRays {
     const F* d = rays.direction;
     F inv[3];
     M down[3];
-    M finite_origin = L::from_bits(present), finite_direction = L::from_bits(present);
+    M finite_direction = L::from_bits(present);
     for (int a = 0; a < 3; ++a) {
       inv[a] = L::div(L::broadcast(1.0f), d[a]);
       down[a] = L::less(inv[a], zero);  // signbit(1/d) wherever d is finite
-      finite_origin = L::mask_and(finite_origin, finite(o[a]));
       finite_direction = L::mask_and(finite_direction, finite(d[a]));
     }
     const F t0 = rays.tmin, t1 = rays.tmax;
-    LaneTriage triage;
-    triage.scalar =
-        present & ~L::bits(L::mask_and(L::mask_and(finite_origin, finite(t0)), L::equal(t1, t1)));
 
     // largest_axis(|d|) and the shear of make_watertight_ray, lane by lane.
     const F ax = L::abs(d[0]), ay = L::abs(d[1]), az = L::abs(d[2]);
@@ -189,6 +185,13 @@ struct PacketRays {
       far[tree] = widen_up<L>(far[tree]);
       reaches = L::mask_or(reaches, L::less_equal(near[tree], far[tree]));
     }
+    // Here rather than at the top, so that no mask of it stays live across the clipping (GCC 12
+    // spilled one there with a 32-bit store and reloaded it with a 64-bit load, which the CPU
+    // cannot forward: 3% of a frame in the portable build).
+    M finite_origin = L::mask_and(L::from_bits(present), finite(t0));
+    for (int a = 0; a < 3; ++a) finite_origin = L::mask_and(finite_origin, finite(o[a]));
+    LaneTriage triage;
+    triage.scalar = present & ~L::bits(L::mask_and(finite_origin, L::equal(t1, t1)));
     triage.packet = present & ~triage.scalar & L::bits(L::mask_and(valid, reaches));
     // A chunk that misses the trees (background) needs nothing more: no packet will read it.
     if (triage.packet == 0) return triage;
