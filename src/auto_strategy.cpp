@@ -30,17 +30,29 @@ std::optional<AutoChoice> cheapest(const AutoEstimates& estimates) {
   return best;
 }
 
-// The first frames, while a cost is missing: of the unmeasured ones worth a frame, the one
-// idle longest. A frame costs at least its prepare, so a strategy whose prepare alone costs
-// more than the cheapest predicted frame cannot win at this ray count, and is not served just
-// to learn what its rays cost.
+// Whether `choice` might cost less than `best_ms` at this ray count, as far as the figures
+// tell: a frame costs at least its prepare, plus its rays at kAutoFastestTraceShare of the
+// cheapest cost per ray measured. A strategy that cannot is not served just to be measured.
+bool could_win(const AutoEstimates& estimates, AutoChoice choice, double best_ms) {
+  const std::optional<double>& prepare_ms = estimates[choice].prepare_ms;
+  if (!prepare_ms) return true;
+  std::optional<double> fastest_ms_per_ray;
+  for (const AutoChoice c : kAutoChoices)
+    if (const auto ms = predicted_ms_per_ray(estimates, c))
+      fastest_ms_per_ray = std::min(fastest_ms_per_ray.value_or(*ms), *ms);
+  return *prepare_ms +
+             kAutoFastestTraceShare * double(estimates.rays) * fastest_ms_per_ray.value_or(0.0) <
+         best_ms;
+}
+
+// The first frames, while a cost is missing: of the unmeasured ones that could win, the one
+// idle longest.
 std::optional<AutoChoice> unmeasured(const AutoEstimates& estimates,
                                      std::optional<AutoChoice> best) {
   std::optional<AutoChoice> pick;
   for (const AutoChoice c : kAutoChoices) {
     if (predicted_frame_ms(estimates, c)) continue;
-    const std::optional<double>& prepare_ms = estimates[c].prepare_ms;
-    if (best && prepare_ms && *prepare_ms >= *predicted_frame_ms(estimates, *best)) continue;
+    if (best && !could_win(estimates, c, *predicted_frame_ms(estimates, *best))) continue;
     if (!pick || estimates[c].frames_idle > estimates[*pick].frames_idle) pick = c;
   }
   return pick;
@@ -109,7 +121,7 @@ AutoDecision choose_among(const AutoEstimates& estimates) {
   std::optional<AutoChoice> due;
   for (const AutoChoice c : kAutoChoices) {
     const auto ms = predicted_frame_ms(estimates, c);
-    if (c == best || !ms) continue;
+    if (c == best || !ms || !could_win(estimates, c, best_ms)) continue;
     const double ratio = best_ms > 0.0 ? *ms / best_ms : 1.0;
     if (double(estimates[c].frames_idle) < remeasure_period(ratio, estimates[c].frames_measured))
       continue;

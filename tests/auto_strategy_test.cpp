@@ -231,6 +231,20 @@ TEST(AutoDecision, DoesNotTryWhatCannotWin) {
   // Between: only lazy might.
   e.rays = 10'000;  // 1.8 ms
   EXPECT_EQ(decide_auto_strategy(e).choice, AutoChoice::kLazy);
+  // A prepare below the best frame is not enough: its rays cost at least kAutoFastestTraceShare
+  // of the cheapest cost per ray measured. At 40,000 rays, with refit and lazy measured too,
+  // precomputed's frame is 7.2 ms, and eager's 5 ms prepare plus 40,000 rays at half of refit's
+  // 1.68e-4 ms (8.4 ms) cannot beat it.
+  e.rays = 40'000;
+  for (const AutoChoice c : {AutoChoice::kRefit, AutoChoice::kLazy}) {
+    e[c].ms_per_ray = costs_of(kCosts, c).ms_per_ray;
+    e[c].frames_measured = 2;
+    e[c].frames_idle = 1;
+  }
+  EXPECT_EQ(decide_auto_strategy(e).choice, AutoChoice::kPrecomputed);
+  e[AutoChoice::kEager].prepare_ms = 3.0;  // 6.4 ms: it might
+  EXPECT_EQ(decide_auto_strategy(e).choice, AutoChoice::kEager);
+  EXPECT_EQ(decide_auto_strategy(e).reason, AutoReason::kExplore);
 }
 
 TEST(AutoDecision, RemeasuresALoserSoonerTheCloserItIs) {
@@ -265,12 +279,20 @@ TEST(AutoDecision, RemeasuresALoserSoonerTheCloserItIs) {
   far[AutoChoice::kEager].frames_idle = 64;
   EXPECT_EQ(choose_auto_strategy(far), AutoChoice::kEager);
   AllCosts dear = twice;
-  for (Costs& c : dear) c.prepare_ms = 10.0;
-  dear[0].prepare_ms = 0.0;
-  AutoEstimates hopeless = measured(1000, dear, kAutoMaxRemeasureFrames - 1);
-  hopeless[AutoChoice::kPrecomputed].frames_idle = 0;
+  for (Costs& c : dear) c.ms_per_ray = 2e-3;  // 20 times precomputed's
+  dear[0].ms_per_ray = 1e-4;
+  AutoEstimates capped = measured(1000, dear, kAutoMaxRemeasureFrames - 1);
+  capped[AutoChoice::kPrecomputed].frames_idle = 0;
+  EXPECT_EQ(choose_auto_strategy(capped), AutoChoice::kPrecomputed);
+  capped[AutoChoice::kEager].frames_idle = kAutoMaxRemeasureFrames;
+  EXPECT_EQ(choose_auto_strategy(capped), AutoChoice::kEager);
+  // One that cannot win is not measured again, however long it idles: eager's prepare of 10 ms
+  // plus its rays at kAutoFastestTraceShare of precomputed's cost exceed precomputed's 0.1 ms
+  // frame. Until the frames grow: at 1,000,000 rays (100 ms) that floor is 60 ms.
+  AutoEstimates hopeless = capped;
+  hopeless[AutoChoice::kEager].prepare_ms = 10.0;
   EXPECT_EQ(choose_auto_strategy(hopeless), AutoChoice::kPrecomputed);
-  hopeless[AutoChoice::kEager].frames_idle = kAutoMaxRemeasureFrames;
+  hopeless.rays = 1'000'000;
   EXPECT_EQ(choose_auto_strategy(hopeless), AutoChoice::kEager);
   // Measured in one frame only, on cold caches perhaps: back after kAutoRemeasureFrames anyway.
   AutoEstimates once = measured(1000, dear, 0);

@@ -59,6 +59,13 @@ inline constexpr std::uint32_t kAutoMaxRemeasureFrames = 256;
 /// served a frame, rather than after kAutoRemeasureFrames.
 inline constexpr double kAutoColdFactor = 2.0;
 
+/// The least share of the cheapest cost per ray measured that any strategy is taken to pay:
+/// one whose prepare plus its rays at that share would cost more than the best frame is
+/// neither tried nor measured again (on Ben close up, eager's 3.5 ms prepare plus half the
+/// pair trees' tracing exceeds their whole frame). The built-ins' strategies trace within 1.3x
+/// of each other; 0.5 leaves room for trees far tighter than the best measured.
+inline constexpr double kAutoFastestTraceShare = 0.5;
+
 /// A frame with this many times more (or fewer) rays than the one before, as when the image
 /// size changes, makes the idle strategies' costs per ray provisional (re-checked as if
 /// measured in one frame).
@@ -127,10 +134,11 @@ struct AutoDecision {
 std::string describe(const AutoDecision& decision);
 
 /// The strategy for the next frame: while any is unmeasured, an unmeasured one (the one idle
-/// longest, so that they alternate), unless its prepare_ms alone exceeds the cheapest predicted
-/// frame (a frame costs at least its prepare); then the cheapest prediction (a tie: the first in
-/// kAutoChoices), unless it served the last frame and a loser has idled its remeasurement
-/// period (see kAutoRemeasureFrames; of several, the one idle longest).
+/// longest, so that they alternate), unless it cannot win (its prepare_ms plus its rays at
+/// kAutoFastestTraceShare of the cheapest cost per ray exceeds the cheapest predicted frame);
+/// then the cheapest prediction (a tie: the first in kAutoChoices), unless it served the last
+/// frame and a loser that could win has idled its remeasurement period (see
+/// kAutoRemeasureFrames; of several, the one idle longest).
 AutoDecision decide_auto_strategy(const AutoEstimates& estimates);
 inline AutoChoice choose_auto_strategy(const AutoEstimates& estimates) {
   return decide_auto_strategy(estimates).choice;
