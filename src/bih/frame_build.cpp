@@ -2,7 +2,6 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_invoke.h>
 #include <tbb/parallel_reduce.h>
 
 #include "key_sort.hpp"
@@ -104,8 +103,10 @@ void append_post_order(const BihTree& tree, std::uint32_t index, std::vector<std
   out.push_back(index);
 }
 
-void make_refit_order(const BihTree& tree, std::uint32_t index, std::uint32_t depth,
-                      RefitOrder& order) {
+/// The subtree at `index`, `depth` levels down, into `order`: one task's run at kTaskDepth,
+/// the nodes above it into `top`.
+void order_subtree(const BihTree& tree, std::uint32_t index, std::uint32_t depth,
+                   RefitOrder& order) {
   if (depth == RefitOrder::kTaskDepth) {
     const auto begin = std::uint32_t(order.nodes.size());
     append_post_order(tree, index, order.nodes);
@@ -114,10 +115,18 @@ void make_refit_order(const BihTree& tree, std::uint32_t index, std::uint32_t de
   }
   const BihNode node = tree.nodes[index];
   if (!node.is_leaf()) {
-    make_refit_order(tree, node.left_child(), depth + 1, order);
-    make_refit_order(tree, node.right_child(), depth + 1, order);
+    order_subtree(tree, node.left_child(), depth + 1, order);
+    order_subtree(tree, node.right_child(), depth + 1, order);
   }
   order.top.push_back(index);
+}
+
+/// The RefitOrder of `tree`, whose leaf slots hold triangles of `faces`.
+void make_refit_order(const BihTree& tree, std::span<const Face> faces, RefitOrder& order) {
+  order_subtree(tree, 0, 0, order);
+  order.slot_faces.resize(tree.prim_ids.size());
+  for (std::size_t slot = 0; slot < tree.prim_ids.size(); ++slot)
+    order.slot_faces[slot] = faces[tree.prim_ids[slot]];
 }
 
 /// One node of refit_frame_bih()'s sweeps, its children already refitted.
@@ -225,12 +234,7 @@ double refit_frame_bih(std::span<const Face> faces, const BlendedFrame& frame, B
   if (scratch.node_facts.size() < tree.node_slots) scratch.node_facts.resize(tree.node_slots);
   RefitOrder own_order;
   if (order == nullptr) order = &own_order;
-  if (order->empty()) {
-    make_refit_order(tree, 0, 0, *order);
-    order->slot_faces.resize(tree.prim_ids.size());
-    for (std::size_t slot = 0; slot < tree.prim_ids.size(); ++slot)
-      order->slot_faces[slot] = faces[tree.prim_ids[slot]];
-  }
+  if (order->empty()) make_refit_order(tree, faces, *order);
   Refit refit(order->slot_faces, frame, tree, triangles, scratch.node_facts, regather);
   // Each task's sum apart, then added in order: the same looseness in every run.
   std::vector<double> task_sums(order->tasks.size());
