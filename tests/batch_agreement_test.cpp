@@ -211,6 +211,24 @@ TEST(BatchAgreement, EveryTreeStrategyOnEveryPathGivesTheScalarAnswers) {
   }
 }
 
+TEST(BatchAgreement, LeavesOfManyTrianglesOnEveryPathGiveTheScalarAnswers) {
+  // Where few lanes of a packet reach a leaf of many triangles, the any-hit kernel tests each
+  // of those rays against the leaf's triangles a lane each, in chunks of the lane width: leaves
+  // of up to 24 triangles take two or three chunks on every path.
+  const Animation soup = test::make_triangle_soup(3000, 3, 0.2f, 35);
+  BihConfig large_leaves;
+  large_leaves.max_leaf_size = 24;
+  large_leaves.sah_max_leaf_size = 24;
+  const float time = 0.6f * soup.duration();
+  const auto sets = ray_sets(soup, time);
+  for (std::string_view name : kTreeStrategies) {
+    auto strategy = make_strategy(name, soup, large_leaves);
+    ASSERT_TRUE(strategy) << strategy.error().message;
+    (*strategy)->prepare(time);
+    expect_every_path_matches_scalar(**strategy, sets);
+  }
+}
+
 TEST(BatchAgreement, StillPartsApartOnEveryPathGiveTheScalarAnswers) {
   // The batches trace the still tree and the moving part's in the same packets; the single
   // rays trace them one after the other, through the strategy's own single-ray calls.

@@ -24,6 +24,10 @@ struct Lanes8 {
   static Float broadcast(float x) { return _mm256_set1_ps(x); }
   static Float load(const float* p) { return _mm256_load_ps(p); }
   static void store(float* p, Float x) { _mm256_store_ps(p, x); }
+  /// The lanes of `m` loaded from p, the others zero and not read.
+  static Float load_masked(const float* p, Mask m) {
+    return _mm256_maskload_ps(p, _mm256_castps_si256(m));
+  }
   static Int broadcast_int(std::uint32_t x) { return _mm256_set1_epi32(int(x)); }
   static Int load_int(const std::uint32_t* p) {
     return _mm256_load_si256(reinterpret_cast<const __m256i*>(p));

@@ -26,6 +26,8 @@ struct Lanes16 {
   static Float broadcast(float x) { return _mm512_set1_ps(x); }
   static Float load(const float* p) { return _mm512_load_ps(p); }
   static void store(float* p, Float x) { _mm512_store_ps(p, x); }
+  /// The lanes of `m` loaded from p, the others zero and not read.
+  static Float load_masked(const float* p, Mask m) { return _mm512_maskz_load_ps(m, p); }
   static Int broadcast_int(std::uint32_t x) { return _mm512_set1_epi32(int(x)); }
   static Int load_int(const std::uint32_t* p) { return _mm512_load_si512(p); }
   static void store_int(std::uint32_t* p, Int x) { _mm512_store_si512(p, x); }

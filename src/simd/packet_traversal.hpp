@@ -7,7 +7,9 @@
 // every node; the rays of a batch are grouped by direction octant and a group too small to pay
 // for a packet is traced one ray at a time. At a leaf, each triangle is tested against all
 // active lanes at once (the watertight test of watertight.hpp), once per shear axis the
-// packet's lanes use.
+// packet's lanes use; where a shadow or occlusion packet's lanes have parted and only a few
+// reach a leaf of many triangles, each of those rays is tested against all of the leaf's
+// triangles at once instead, a triangle per lane (cheaper_ray_by_ray).
 //
 // A packet may trace a scene of two trees, one after the other (a still part's and a
 // strategy's own, still_part.hpp): its lanes go on to the second with their nearest hits so
@@ -321,8 +323,60 @@ void traverse_packet(const Nodes& nodes, const Packet<L>& packet, typename L::Ma
   }
 }
 
-/// A triangle against the lanes `mask` of a packet whose lanes there all shear axis kZ to z:
-/// intersect_triangle_permuted<kZ> of watertight.hpp, lane by lane. Returns the lanes hit in
+/// One ray of a packet in every lane: the origin, shear and tmin that TriangleLanes reads (as
+/// it reads a Packet's), for testing the ray against a different triangle in each lane.
+template <class L>
+struct RayInLanes {
+  using F = typename L::Float;
+  F origin[3], shear[3], tmin;
+
+  RayInLanes(const PacketRays<L>& rays, int lane) : tmin(L::broadcast(rays.tmin[lane])) {
+    for (int a = 0; a < 3; ++a) {
+      origin[a] = L::broadcast(rays.origin[a][lane]);
+      shear[a] = L::broadcast(rays.shear[a][lane]);
+    }
+  }
+};
+
+/// Up to W triangles of one leaf, a triangle per lane (the lanes past them zero and left out):
+/// for testing one ray against all of them at once.
+template <class L>
+struct LeafLanes {
+  using F = typename L::Float;
+  using M = typename L::Mask;
+  F coordinates[3][3];  ///< [vertex a, b, c][axis]: lane k has the leaf's triangle k
+  M present;            ///< the lanes that hold a triangle
+
+  template <class Triangles>
+  LeafLanes(const Triangles& triangles, std::uint32_t first, int count)
+      : present(L::from_bits((LaneBits(1) << count) - 1)) {
+    alignas(64) float gathered[3][3][L::kWidth];
+    for (int k = 0; k < count; ++k) {
+      const LeafTriangle tri = triangles(first + std::uint32_t(k));
+      const Vec3* const vertices[3] = {&tri.a, &tri.b, &tri.c};
+      for (int v = 0; v < 3; ++v)
+        for (int a = 0; a < 3; ++a) gathered[v][a][k] = (*vertices[v])[a];
+    }
+    for (int v = 0; v < 3; ++v)
+      for (int a = 0; a < 3; ++a) coordinates[v][a] = L::load_masked(gathered[v][a], present);
+  }
+};
+
+/// Coordinate `axis` of vertex `vertex` (0, 1, 2: a, b, c) of each lane's triangle: the same
+/// triangle in every lane, or a leaf's triangle per lane.
+template <class L>
+typename L::Float vertex_lanes(const LeafTriangle& tri, int vertex, int axis) {
+  const Vec3& v = vertex == 0 ? tri.a : vertex == 1 ? tri.b : tri.c;
+  return L::broadcast(v[axis]);
+}
+template <class L>
+typename L::Float vertex_lanes(const LeafLanes<L>& leaf, int vertex, int axis) {
+  return leaf.coordinates[vertex][axis];
+}
+
+/// Triangles against rays, lane by lane: one triangle against the lanes `mask` of a packet
+/// whose lanes there all shear axis kZ to z, or one such ray against a triangle per lane.
+/// intersect_triangle_permuted<kZ> of watertight.hpp in each lane. Returns the lanes hit in
 /// (tmin, bound), with the hit's t and its barycentric numerators wb, wc and determinant.
 template <class L, int kZ>
 struct TriangleLanes {
@@ -331,23 +385,24 @@ struct TriangleLanes {
   M hit;
   F t, wb, wc, det;
 
+  /// `rays`: a Packet<L>, or a RayInLanes<L>; `tri`: a LeafTriangle, or a LeafLanes<L>.
   // Always inlined: GCC's budget may otherwise leave it a call in the any-hit kernel, whose
   // vector arguments and results then pass through memory (12% slower occlusion rays).
-  [[gnu::always_inline]] TriangleLanes(const Packet<L>& p, const LeafTriangle& tri, M mask,
-                                       F bound) {
+  template <class Rays, class Triangle>
+  [[gnu::always_inline]] TriangleLanes(const Rays& rays, const Triangle& tri, M mask, F bound) {
     constexpr int kX = (kZ + 1) % 3, kY = (kX + 1) % 3;
-    const F sx = p.shear[0], sy = p.shear[1], sz = p.shear[2];
+    const F sx = rays.shear[0], sy = rays.shear[1], sz = rays.shear[2];
     // Relative to each lane's origin, then sheared (sec. 3 of Woop et al.).
-    const auto coordinate = [&](const Vec3& vertex, int axis) {
-      return L::sub(L::broadcast(vertex[axis]), p.origin[axis]);
+    const auto coordinate = [&](int vertex, int axis) {
+      return L::sub(vertex_lanes<L>(tri, vertex, axis), rays.origin[axis]);
     };
-    const F az = coordinate(tri.a, kZ), bz = coordinate(tri.b, kZ), cz = coordinate(tri.c, kZ);
-    const F ax = L::sub(coordinate(tri.a, kX), L::mul(sx, az));
-    const F ay = L::sub(coordinate(tri.a, kY), L::mul(sy, az));
-    const F bx = L::sub(coordinate(tri.b, kX), L::mul(sx, bz));
-    const F by = L::sub(coordinate(tri.b, kY), L::mul(sy, bz));
-    const F cx = L::sub(coordinate(tri.c, kX), L::mul(sx, cz));
-    const F cy = L::sub(coordinate(tri.c, kY), L::mul(sy, cz));
+    const F az = coordinate(0, kZ), bz = coordinate(1, kZ), cz = coordinate(2, kZ);
+    const F ax = L::sub(coordinate(0, kX), L::mul(sx, az));
+    const F ay = L::sub(coordinate(0, kY), L::mul(sy, az));
+    const F bx = L::sub(coordinate(1, kX), L::mul(sx, bz));
+    const F by = L::sub(coordinate(1, kY), L::mul(sy, bz));
+    const F cx = L::sub(coordinate(2, kX), L::mul(sx, cz));
+    const F cy = L::sub(coordinate(2, kY), L::mul(sy, cz));
     F wa = L::sub(L::mul(cx, by), L::mul(cy, bx));
     wb = L::sub(L::mul(ax, cy), L::mul(ay, cx));
     wc = L::sub(L::mul(bx, ay), L::mul(by, ax));
@@ -371,7 +426,7 @@ struct TriangleLanes {
     t = L::div(L::add(L::add(L::mul(wa, L::mul(sz, az)), L::mul(wb, L::mul(sz, bz))),
                       L::mul(wc, L::mul(sz, cz))),
                det);
-    hit = L::mask_and(inside, L::mask_and(L::greater(t, p.tmin), L::less(t, bound)));
+    hit = L::mask_and(inside, L::mask_and(L::greater(t, rays.tmin), L::less(t, bound)));
   }
 
  private:
@@ -404,6 +459,61 @@ void for_each_shear_axis(const Packet<L>& packet, typename L::Mask mask, Body&& 
   if (L::any(x)) body.template operator()<0>(x);
   if (L::any(y)) body.template operator()<1>(y);
   if (L::any(z)) body.template operator()<2>(z);
+}
+
+/// Whether the ray of lane `lane` hits one of `leaf`'s triangles in (tmin, tmax).
+template <class L>
+bool lane_hits_leaf(const PacketRays<L>& rays, int lane, const LeafLanes<L>& leaf) {
+  const RayInLanes<L> ray(rays, lane);
+  const typename L::Float bound = L::broadcast(rays.tmax[lane]);
+  const auto hits = [&]<int kZ>() {
+    return L::any(TriangleLanes<L, kZ>(ray, leaf, leaf.present, bound).hit);
+  };
+  if ((rays.shear_lanes[0] >> lane) & 1u) return hits.template operator()<0>();
+  if ((rays.shear_lanes[1] >> lane) & 1u) return hits.template operator()<1>();
+  return hits.template operator()<2>();
+}
+
+/// The lanes of `lanes` whose rays hit one of the leaf's triangles first .. first + count in
+/// (tmin, tmax), found ray by ray, each ray against up to W of the triangles at once.
+template <class L, class Triangles>
+typename L::Mask lanes_hitting_leaf(const PacketRays<L>& rays, typename L::Mask lanes,
+                                    const Triangles& triangles, std::uint32_t first,
+                                    std::uint32_t count) {
+  constexpr auto W = std::uint32_t(L::kWidth);
+  LaneBits open = L::bits(lanes), hit = 0;
+  for (std::uint32_t done = 0; done < count && open != 0; done += W) {
+    const LeafLanes<L> leaf(triangles, first + done, int(std::min(W, count - done)));
+    for (LaneBits rest = open; rest != 0; rest &= rest - 1) {
+      const int lane = std::countr_zero(rest);
+      if (lane_hits_leaf<L>(rays, lane, leaf)) hit |= LaneBits(1) << lane;
+    }
+    open &= ~hit;
+  }
+  return L::from_bits(hit);
+}
+
+/// Leaves of fewer triangles than this are always tested triangle by triangle: a packet's
+/// tests of successive triangles are independent and overlap in the pipeline, and at the global
+/// heuristic's leaves of up to 4 triangles that beat putting them in lanes first
+/// (`trace_bench`'s occlusion rays on eager trees, 200x200 and 800x800).
+inline constexpr std::uint32_t kRayByRayMinTriangles = 5;
+
+/// Whether the lanes `lanes` of a packet test a leaf of `count` triangles in fewer steps ray
+/// by ray (each ray against up to W triangles at once, after one pass that puts the triangles
+/// in lanes) than triangle by triangle (each against all the lanes, once per shear axis they
+/// use): where the packet's lanes have parted, one or two of them reach a leaf.
+template <class L>
+bool cheaper_ray_by_ray(const Packet<L>& packet, typename L::Mask lanes, std::uint32_t count) {
+  if (count < kRayByRayMinTriangles) return false;
+  std::uint32_t axes = 0;
+  for (const typename L::Mask& axis_lanes : packet.shear_lanes)
+    axes += L::any(L::mask_and(lanes, axis_lanes)) ? 1 : 0;
+  const auto rays = std::uint32_t(std::popcount(L::bits(lanes)));
+  const std::uint32_t chunks = (count + L::kWidth - 1) / L::kWidth;
+  // A test of one ray against a triangle per lane counts as two packet tests: it stands alone,
+  // where a packet's tests overlap.
+  return 2 * rays * chunks < count * axes;
 }
 
 /// The lanes of `packet` that reach tree `tree` of the scene before `limit`, and their
@@ -450,10 +560,12 @@ class NearestLanes {
     M live = packet.active;
     traverse_packet<L>(part.nodes, packet, entry.lanes, entry.tnear, entry.tfar, nearest_, live,
                        [&](std::uint32_t first, std::uint32_t count, M mask) {
-                         for_each_shear_axis<L>(packet, mask, [&]<int kZ>(M group) {
-                           for (std::uint32_t slot = first; slot < first + count; ++slot)
-                             take<kZ>(packet, part.triangles(slot), group);
-                         });
+                         for (std::uint32_t slot = first; slot < first + count; ++slot) {
+                           const LeafTriangle tri = part.triangles(slot);
+                           for_each_shear_axis<L>(packet, mask, [&]<int kZ>(M group) {
+                             take<kZ>(packet, tri, group);
+                           });
+                         }
                          return false;
                        });
   }
@@ -524,19 +636,25 @@ void trace_any(const PacketRays<L>& rays, LaneBits lanes, std::uint8_t* occluded
   const auto trace_tree = [&](const auto& part) {
     const TreeEntry<L> entry(rays, tree++, live, tmax);
     if (!L::any(entry.lanes)) return;
-    traverse_packet<L>(part.nodes, packet, entry.lanes, entry.tnear, entry.tfar, tmax, live,
-                       [&](std::uint32_t first, std::uint32_t count, M mask) {
-                         for_each_shear_axis<L>(packet, mask, [&]<int kZ>(M group) {
-                           for (std::uint32_t slot = first; slot < first + count; ++slot) {
-                             const M open = L::mask_and(group, live);
-                             if (!L::any(open)) return;
-                             const TriangleLanes<L, kZ> test(packet, part.triangles(slot), open,
-                                                             tmax);
-                             live = L::mask_and_not(live, test.hit);
-                           }
-                         });
-                         return !L::any(live);
-                       });
+    traverse_packet<L>(
+        part.nodes, packet, entry.lanes, entry.tnear, entry.tfar, tmax, live,
+        [&](std::uint32_t first, std::uint32_t count, M mask) {
+          const M reaching = L::mask_and(mask, live);
+          if (cheaper_ray_by_ray<L>(packet, reaching, count)) {
+            live = L::mask_and_not(
+                live, lanes_hitting_leaf<L>(rays, reaching, part.triangles, first, count));
+            return !L::any(live);
+          }
+          for (std::uint32_t slot = first; slot < first + count; ++slot) {
+            const LeafTriangle tri = part.triangles(slot);
+            for_each_shear_axis<L>(packet, L::mask_and(mask, live), [&]<int kZ>(M group) {
+              const TriangleLanes<L, kZ> test(packet, tri, group, tmax);
+              live = L::mask_and_not(live, test.hit);
+            });
+            if (!L::any(L::mask_and(mask, live))) break;
+          }
+          return !L::any(live);
+        });
   };
   (trace_tree(parts), ...);
   const LaneBits blocked = lanes & ~L::bits(live);
