@@ -4,7 +4,7 @@
 // thread, with Embree's refitted and motion scenes beside them on the same rays (Embree's own
 // 16-wide packet kernels). bihrt's rows also give the work a ray costs in the tree (nodes/ray,
 // tris/ray: nearest-hit traversal, for occlusion rays too, as an upper bound).
-//   trace/...      primary rays of an 800x800 image, framed as `bihrt bench` frames the
+//   trace/...      primary rays of an 800x800 image (BIHRT_BENCH_SIZE=N: NxN), framed as `bihrt bench` frames the
 //                  animation, in the renderer's tile and block order and batches of one tile;
 //   occlusion/...  one ambient occlusion ray per primary hit, as the renderer makes them (a
 //                  cosine-weighted direction, a tenth of the scene's diagonal long): the
@@ -45,6 +45,15 @@ bool smoke() {
   return std::getenv("BIHRT_BENCH_SMOKE") != nullptr;
 }
 
+/// The image's side: 800, or BIHRT_BENCH_SIZE (the bench's other size is 200, where fewer
+/// rays share each node and the rays of a packet part sooner).
+int image_side() {
+  if (smoke()) return 32;
+  const char* size = std::getenv("BIHRT_BENCH_SIZE");
+  const int side = size != nullptr ? std::atoi(size) : 0;
+  return side >= kTile ? side - side % kTile : 800;
+}
+
 struct Scene {
   Animation animation;
   std::vector<Ray> rays;  // tile by tile, 4x4 blocks inside a tile, as the renderer orders them
@@ -54,7 +63,7 @@ struct Scene {
 
 /// Camera rays of the whole image, in the renderer's order.
 std::vector<Ray> primary_rays(const Animation& animation, const std::string& name) {
-  const int size = smoke() ? 32 : 800;
+  const int size = image_side();
   const auto camera = PinholeCamera::create(
       frame_bounds(animation.union_bounds(), 1.0f, find_builtin_animation(name)->view_distance),
       size, size);

@@ -5,6 +5,9 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
+#include <cstddef>
+#include <cstring>
 #include <utility>
 #include <vector>
 
@@ -16,6 +19,40 @@ NodeSplit leaf() {
   return NodeSplit{};
 }
 
+/// What a partition gathers of the refs on one side: the union of their boxes and the OR and
+/// AND of their keys. A ref is two halves of four 32-bit words, its lo corner and prim, then its
+/// hi corner and key (prim_ref.hpp), and each half is taken whole: one min, one max, one OR and
+/// one AND per ref, where BBox::extend and the key bits took a dozen scalar operations and as
+/// many shuffles (the lanes of the prim, and of the corners for the keys, mean nothing).
+class SideFacts {
+ public:
+  void add(const PrimRef& ref) {
+    Words lo_prim, hi_key;
+    std::memcpy(&lo_prim, &ref, sizeof(Words));
+    std::memcpy(&hi_key, reinterpret_cast<const char*>(&ref) + sizeof(Words), sizeof(Words));
+    const auto lo = std::bit_cast<Floats>(lo_prim), hi = std::bit_cast<Floats>(hi_key);
+    // BBox::extend's std::min(min, lo) and std::max(max, hi), NaN and all, lane by lane.
+    min_ = lo < min_ ? lo : min_;
+    max_ = hi > max_ ? hi : max_;
+    or_ |= hi_key;
+    and_ &= hi_key;
+  }
+  BBox box() const { return {{min_[0], min_[1], min_[2]}, {max_[0], max_[1], max_[2]}}; }
+  std::uint32_t key_or() const { return or_[3]; }
+  std::uint32_t key_and() const { return and_[3]; }
+
+ private:
+  using Floats = float __attribute__((vector_size(16)));
+  using Words = std::uint32_t __attribute__((vector_size(16)));
+  static_assert(offsetof(PrimRef, lo) == 0 && offsetof(PrimRef, prim) == 12 &&
+                offsetof(PrimRef, hi) == 16 && offsetof(PrimRef, key) == 28);
+
+  Floats min_ = {kInfinity, kInfinity, kInfinity, kInfinity};
+  Floats max_ = {-kInfinity, -kInfinity, -kInfinity, -kInfinity};
+  Words or_ = {0u, 0u, 0u, 0u};
+  Words and_ = {~0u, ~0u, ~0u, ~0u};
+};
+
 /// Partitions refs[task.begin, task.end) by `goes_left(ref)` and gathers what the children
 /// need: their boxes (whose sides on the axis are the clip planes) and key bounds. The axis is a
 /// template parameter so that the loop, the hot spot of a lazy frame, reads its floats at fixed
@@ -23,33 +60,27 @@ NodeSplit leaf() {
 /// unchanged).
 template <int kAxis, class GoesLeft>
 NodeSplit partition_on_axis(std::span<PrimRef> refs, const NodeTask& task, GoesLeft goes_left) {
-  BBox left_box, right_box;
-  std::uint32_t left_or = 0, left_and = ~0u, right_or = 0, right_and = ~0u;
+  SideFacts left, right;
   PrimRef* i = refs.data() + task.begin;
   PrimRef* j = refs.data() + task.end;
   for (;;) {
-    while (i < j && goes_left(*i)) {
-      left_box.extend(BBox{i->lo, i->hi});
-      left_or |= i->key, left_and &= i->key;
-      ++i;
-    }
-    while (i < j && !goes_left(*(j - 1))) {
-      right_box.extend(BBox{(j - 1)->lo, (j - 1)->hi});
-      right_or |= (j - 1)->key, right_and &= (j - 1)->key;
-      --j;
-    }
+    while (i < j && goes_left(*i)) left.add(*i++);
+    while (i < j && !goes_left(*(j - 1))) right.add(*--j);
     if (i >= j) break;
     std::swap(*i, *(j - 1));
   }
   const auto middle = static_cast<std::uint32_t>(i - refs.data());
   NodeSplit split;
   if (middle == task.begin || middle == task.end) return split;
+  const BBox left_box = left.box(), right_box = right.box();
   split.is_leaf = false;
   split.axis = kAxis;
   split.clip_left = left_box.max.get<kAxis>();
   split.clip_right = right_box.min.get<kAxis>();
-  split.left = {task.begin, middle, left_or, left_and, task.region, task.depth + 1, left_box};
-  split.right = {middle, task.end, right_or, right_and, task.region, task.depth + 1, right_box};
+  split.left = {task.begin,  middle,         left.key_or(), left.key_and(),
+                task.region, task.depth + 1, left_box};
+  split.right = {middle,      task.end,       right.key_or(), right.key_and(),
+                 task.region, task.depth + 1, right_box};
   split.left.region.max[kAxis] = std::min(split.left.region.max[kAxis], split.clip_left);
   split.right.region.min[kAxis] = std::max(split.right.region.min[kAxis], split.clip_right);
   return split;
