@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 #include <algorithm>
+#include <bit>
 #include <limits>
 
 namespace bihrt {
@@ -34,17 +35,24 @@ GlobalGrid::GlobalGrid(const BBox& bounds) {
     cells_per_unit_[a] = e > 0.0f ? float(std::min(double(cells_[a]) / double(e),
                                                    double(std::numeric_limits<float>::max())))
                                   : 0.0f;
-    key_bits_[a].assign(cells_[a], 0u);
   }
   // Step s sets key bit (steps - 1 - s); an axis's coarsest cell bit goes to its first step.
+  std::array<std::array<std::uint32_t, kMaxBitsPerAxis>, 3> key_of_cell_bit{};
   std::array<int, 3> level = {0, 0, 0};
   for (int s = 0; s < steps; ++s) {
     const int axis = step_axis[s];
     const int bit = steps - 1 - s;
     axis_of_bit_[bit] = std::int8_t(axis);
-    const int cell_bit = bits[axis] - 1 - level[axis]++;
-    for (std::uint32_t cell = 0; cell < cells_[axis]; ++cell)
-      if ((cell >> cell_bit) & 1u) key_bits_[axis][cell] |= 1u << bit;
+    key_of_cell_bit[axis][bits[axis] - 1 - level[axis]++] = 1u << bit;
+  }
+  // A cell's key bits are those of its lowest set bit and of the cell without it: one step per
+  // cell, where testing every bit of every cell took twelve (paid in every frame's blend).
+  for (int a = 0; a < 3; ++a) {
+    key_bits_[a].resize(cells_[a]);
+    key_bits_[a][0] = 0u;
+    for (std::uint32_t cell = 1; cell < cells_[a]; ++cell)
+      key_bits_[a][cell] =
+          key_bits_[a][cell & (cell - 1)] | key_of_cell_bit[a][std::countr_zero(cell)];
   }
 }
 
