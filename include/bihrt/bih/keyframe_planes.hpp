@@ -58,7 +58,8 @@ struct BlendedPlaneNodes {
   std::span<const SecondKeyframePlanes> second_planes;
   float t;
 
-  BihNode node(std::uint32_t index) const {
+  // Always inlined: GCC 12 left it a call in every step of the packet traversal.
+  [[gnu::always_inline]] BihNode node(std::uint32_t index) const {
     BihNode node = tree.nodes[index];
     if (node.is_leaf()) return node;
     const SecondKeyframePlanes& second = second_planes[index];
