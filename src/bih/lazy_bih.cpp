@@ -19,12 +19,19 @@ std::size_t max_cut_slots(std::size_t n, const EmptySpaceCutConfig& config) {
 
 }  // namespace
 
+std::size_t StripedTally::stripe() {
+  static std::atomic<std::size_t> threads{0};
+  thread_local const std::size_t mine = threads.fetch_add(1, std::memory_order_relaxed) % kStripes;
+  return mine;
+}
+
 void LazyBih::reset(std::span<PrimRef> refs, const BBox& bounds, const GlobalGrid& grid,
                     const BihConfig& config, LazyLeafFill leaf_fill) {
   refs_ = refs;
   config_ = config;
   leaf_fill_ = leaf_fill;
-  // The nodes proper: every inner node has two non-empty children, so at most 2n - 1 of them.
+  // The nodes proper: the root at 0, and each inner node's children at twice the position of
+  // its split in the refs (build_node), from 2 to 2n - 1.
   const std::size_t node_slots = std::max<std::size_t>(1, 2 * refs.size());
   const std::size_t capacity = node_slots + max_cut_slots(refs.size(), config.cuts);
   assert(capacity <= BihNode::kMaxIndex);
@@ -41,8 +48,8 @@ void LazyBih::reset(std::span<PrimRef> refs, const BBox& bounds, const GlobalGri
   grid_ = grid;
   tasks_[0] = root_task(refs, bounds_);
   states_[0].store(kUnbuilt, std::memory_order_relaxed);
-  node_count_.store(1, std::memory_order_relaxed);
-  leaf_tally_.store(0, std::memory_order_relaxed);
+  inner_tally_.clear();
+  leaf_tally_.clear();
   cut_slots_.store(first_cut_slot_, std::memory_order_relaxed);
   if (refs.size() > config.parallel_threshold) build_top(0);
 }
@@ -94,9 +101,14 @@ void LazyBih::build_node(std::uint32_t index) const {
     if (leaf_fill_.function)
       leaf_fill_.function(leaf_fill_.context, prim_ids_, task.begin, task.size());
     nodes_[slot] = BihNode::leaf(task.begin, task.size());
-    leaf_tally_.fetch_add((std::uint64_t(1) << 32) | task.size(), std::memory_order_relaxed);
+    leaf_tally_.add((std::uint64_t(1) << 32) | task.size());
   } else {
-    const std::uint32_t left = node_count_.fetch_add(2, std::memory_order_relaxed);
+    // The children's pair goes where the split falls in the refs: each position between two
+    // refs splits at most one node, so no two nodes claim a pair (slots 2 to 2n - 1, below the
+    // cuts'), and no thread need ask another where the next free pair is.
+    const std::uint32_t left = 2 * split.left.end;
+    assert(left + 1 < first_cut_slot_);
+    inner_tally_.add(1);
     tasks_[left] = split.left;
     tasks_[left + 1] = split.right;
     states_[left].store(kUnbuilt, std::memory_order_relaxed);

@@ -32,7 +32,9 @@
 //   grows, so no reader sees storage move.
 #pragma once
 
+#include <array>
 #include <atomic>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -55,6 +57,34 @@ struct LazyLeafFill {
   void (*function)(void* context, std::span<const std::uint32_t> prim_ids, std::uint32_t first,
                    std::uint32_t count) = nullptr;
   void* context = nullptr;
+};
+
+/// A sum that many threads add to: a stripe (a cache line) per thread, up to kStripes of them,
+/// so that threads adding at once rarely write the same line.
+class StripedTally {
+ public:
+  static constexpr std::size_t kStripes = 8;
+
+  void add(std::uint64_t amount) {
+    stripes_[stripe()].value.fetch_add(amount, std::memory_order_relaxed);
+  }
+  std::uint64_t total() const {
+    std::uint64_t sum = 0;
+    for (const Stripe& s : stripes_) sum += s.value.load(std::memory_order_relaxed);
+    return sum;
+  }
+  void clear() {
+    for (Stripe& s : stripes_) s.value.store(0, std::memory_order_relaxed);
+  }
+
+ private:
+  struct alignas(64) Stripe {
+    std::atomic<std::uint64_t> value{0};
+  };
+  /// The calling thread's stripe: threads take them in turn as they first add.
+  static std::size_t stripe();
+
+  std::array<Stripe, kStripes> stripes_;
 };
 
 class LazyBih {
@@ -80,16 +110,12 @@ class LazyBih {
 
   /// Nodes built so far in this frame, cuts and their empty leaves included.
   std::size_t nodes_built() const {
-    // Every built inner node claimed two children: node_count_ = 1 + 2 (inner nodes built).
     // Every cut claimed two slots, itself counted as an inner node and its empty leaf.
-    return (node_count_.load(std::memory_order_relaxed) - 1) / 2 +
-           (leaf_tally_.load(std::memory_order_relaxed) >> 32) +
+    return inner_tally_.total() + (leaf_tally_.total() >> 32) +
            (cut_slots_.load(std::memory_order_relaxed) - first_cut_slot_);
   }
   /// Triangles sorted into built leaves so far in this frame.
-  std::size_t prims_in_leaves() const {
-    return leaf_tally_.load(std::memory_order_relaxed) & 0xFFFFFFFFu;
-  }
+  std::size_t prims_in_leaves() const { return leaf_tally_.total() & 0xFFFFFFFFu; }
   std::size_t node_capacity() const { return nodes_.size(); }
   /// Bytes the tree holds whether or not its nodes are built: nodes, cuts and their states for
   /// the worst case, the nodes' tasks, and the ids (the refs are the caller's).
@@ -119,12 +145,14 @@ class LazyBih {
   std::size_t state_capacity_ = 0;
   /// Where the cuts' slots start: past the most that the nodes proper can fill.
   std::uint32_t first_cut_slot_ = 0;
-  // One atomic add per node built, each counter on a cache line of its own: threads building
-  // nodes at once contend for these lines, which cost more than the counting. Last, so that
-  // the members every builder reads share no line with them.
-  alignas(64) mutable std::atomic<std::uint32_t> node_count_{0};
+  // One atomic add per node built. Threads building nodes at once contend for the lines they
+  // add to, which costs more than the counting: so the tallies are striped by thread, and each
+  // counter has lines of its own. Last, so that the members every builder reads share no line
+  // with them.
+  /// Inner nodes built.
+  mutable StripedTally inner_tally_;
   /// Leaves built (high 32 bits) and the triangles in them (low 32 bits).
-  alignas(64) mutable std::atomic<std::uint64_t> leaf_tally_{0};
+  mutable StripedTally leaf_tally_;
   /// The next free slot for cut pairs.
   alignas(64) mutable std::atomic<std::uint32_t> cut_slots_{0};
 };
