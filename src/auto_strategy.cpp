@@ -195,20 +195,27 @@ void record_auto_frame(AutoEstimates& estimates, AutoChoice served, const FrameM
 
 void AutoStrategy::FrameTally::add(std::int64_t start_ns, std::int64_t end_ns,
                                    std::size_t ray_count) {
-  busy_ns.fetch_add(end_ns - start_ns, std::memory_order_relaxed);
-  rays.fetch_add(ray_count, std::memory_order_relaxed);
-  update_extreme(first_start_ns, start_ns, std::less<>{});
-  update_extreme(last_end_ns, end_ns, std::greater<>{});
+  Batches& mine = threads.mine();
+  mine.busy_ns.fetch_add(end_ns - start_ns, std::memory_order_relaxed);
+  mine.rays.fetch_add(ray_count, std::memory_order_relaxed);
+  update_extreme(mine.first_start_ns, start_ns, std::less<>{});
+  update_extreme(mine.last_end_ns, end_ns, std::greater<>{});
 }
 
 FrameMeasurement AutoStrategy::FrameTally::take() {
   FrameMeasurement frame;
-  frame.rays = rays.exchange(0, std::memory_order_relaxed);
-  const std::int64_t busy = busy_ns.exchange(0, std::memory_order_relaxed);
-  const std::int64_t first =
-      first_start_ns.exchange(std::numeric_limits<std::int64_t>::max(), std::memory_order_relaxed);
-  const std::int64_t last =
-      last_end_ns.exchange(std::numeric_limits<std::int64_t>::min(), std::memory_order_relaxed);
+  std::int64_t busy = 0;
+  std::int64_t first = std::numeric_limits<std::int64_t>::max();
+  std::int64_t last = std::numeric_limits<std::int64_t>::min();
+  threads.for_each([&](Batches& batches) {
+    frame.rays += batches.rays.exchange(0, std::memory_order_relaxed);
+    busy += batches.busy_ns.exchange(0, std::memory_order_relaxed);
+    first =
+        std::min(first, batches.first_start_ns.exchange(std::numeric_limits<std::int64_t>::max(),
+                                                        std::memory_order_relaxed));
+    last = std::max(last, batches.last_end_ns.exchange(std::numeric_limits<std::int64_t>::min(),
+                                                       std::memory_order_relaxed));
+  });
   if (frame.rays == 0) return frame;
   // The build it is weighed against is parallel wall-clock time, so tracing must be too: the
   // sum over threads counts each millisecond once per thread. The span from the first batch to

@@ -30,6 +30,7 @@
 #include "bihrt/animation.hpp"
 #include "bihrt/bih/bih_config.hpp"
 #include "bihrt/bih/bih_strategies.hpp"
+#include "bihrt/per_thread.hpp"
 #include "bihrt/strategy.hpp"
 
 namespace bihrt {
@@ -189,14 +190,20 @@ class AutoStrategy final : public Strategy {
   const AutoEstimates& estimates() const { return estimates_; }
 
  private:
-  /// The batch calls of one frame, added to from many threads at once. Relaxed atomics suffice:
-  /// each field is a sum, minimum or maximum whose order does not matter, and prepare() reads
-  /// them only after the frame's threads have finished (the renderer joins them first).
+  /// The batch calls of one frame, added to from many threads at once, each thread's on a
+  /// cache line of its own (PerThread: a tile's batches take microseconds, and four atomic
+  /// updates of one shared line each cost a tenth of a small frame's tracing). Relaxed atomics
+  /// suffice: each field is a sum, minimum or maximum whose order does not matter, and
+  /// prepare() reads them only after the frame's threads have finished (the renderer joins
+  /// them first).
   struct FrameTally {
-    std::atomic<std::int64_t> busy_ns{0};  // summed over threads
-    std::atomic<std::int64_t> first_start_ns{std::numeric_limits<std::int64_t>::max()};
-    std::atomic<std::int64_t> last_end_ns{std::numeric_limits<std::int64_t>::min()};
-    std::atomic<std::size_t> rays{0};
+    struct Batches {
+      std::atomic<std::int64_t> busy_ns{0};
+      std::atomic<std::int64_t> first_start_ns{std::numeric_limits<std::int64_t>::max()};
+      std::atomic<std::int64_t> last_end_ns{std::numeric_limits<std::int64_t>::min()};
+      std::atomic<std::size_t> rays{0};
+    };
+    PerThread<Batches> threads;
 
     void add(std::int64_t start_ns, std::int64_t end_ns, std::size_t ray_count);
     /// Takes the frame's measurement and starts a new frame. Between frames only.

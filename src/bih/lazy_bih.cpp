@@ -19,12 +19,6 @@ std::size_t max_cut_slots(std::size_t n, const EmptySpaceCutConfig& config) {
 
 }  // namespace
 
-std::size_t StripedTally::stripe() {
-  static std::atomic<std::size_t> threads{0};
-  thread_local const std::size_t mine = threads.fetch_add(1, std::memory_order_relaxed) % kStripes;
-  return mine;
-}
-
 void LazyBih::reset(std::span<PrimRef> refs, const BBox& bounds, const GlobalGrid& grid,
                     const BihConfig& config, LazyLeafFill leaf_fill) {
   refs_ = refs;

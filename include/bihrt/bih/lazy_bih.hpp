@@ -46,6 +46,7 @@
 #include "bihrt/bih/global_grid.hpp"
 #include "bihrt/bih/node_split.hpp"
 #include "bihrt/bih/prim_ref.hpp"
+#include "bihrt/per_thread.hpp"
 
 namespace bihrt {
 
@@ -59,32 +60,21 @@ struct LazyLeafFill {
   void* context = nullptr;
 };
 
-/// A sum that many threads add to: a stripe (a cache line) per thread, up to kStripes of them,
-/// so that threads adding at once rarely write the same line.
+/// A sum that many threads add to, a cache line per thread (PerThread).
 class StripedTally {
  public:
-  static constexpr std::size_t kStripes = 8;
-
-  void add(std::uint64_t amount) {
-    stripes_[stripe()].value.fetch_add(amount, std::memory_order_relaxed);
-  }
+  void add(std::uint64_t amount) { stripes_.mine().fetch_add(amount, std::memory_order_relaxed); }
   std::uint64_t total() const {
     std::uint64_t sum = 0;
-    for (const Stripe& s : stripes_) sum += s.value.load(std::memory_order_relaxed);
+    stripes_.for_each([&](const auto& stripe) { sum += stripe.load(std::memory_order_relaxed); });
     return sum;
   }
   void clear() {
-    for (Stripe& s : stripes_) s.value.store(0, std::memory_order_relaxed);
+    stripes_.for_each([](auto& stripe) { stripe.store(0, std::memory_order_relaxed); });
   }
 
  private:
-  struct alignas(64) Stripe {
-    std::atomic<std::uint64_t> value{0};
-  };
-  /// The calling thread's stripe: threads take them in turn as they first add.
-  static std::size_t stripe();
-
-  std::array<Stripe, kStripes> stripes_;
+  PerThread<std::atomic<std::uint64_t>> stripes_;
 };
 
 class LazyBih {
