@@ -8,6 +8,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <mutex>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -22,14 +23,22 @@ unsigned resolve_threads(unsigned threads) {
 
 class TbbScheduler final : public TileScheduler {
  public:
-  explicit TbbScheduler(unsigned threads) : arena_(static_cast<int>(resolve_threads(threads))) {}
+  // On every thread the arena the caller is in (the strategies' own parallel builds run there
+  // too), so that its workers need not move to another arena and back between a frame's
+  // prepare and its tiles: that move cost a small frame 5-15% of its time (the hand at 200x200:
+  // refit 880 fps in an arena of its own, 950 in the caller's). On fewer, an arena of that size.
+  explicit TbbScheduler(unsigned threads) {
+    const int count = static_cast<int>(resolve_threads(threads));
+    if (count != tbb::this_task_arena::max_concurrency()) arena_.emplace(count);
+  }
 
   std::size_t slot_count() const override {
-    return static_cast<std::size_t>(arena_.max_concurrency());
+    return static_cast<std::size_t>(arena_ ? arena_->max_concurrency()
+                                           : tbb::this_task_arena::max_concurrency());
   }
 
   void run(std::size_t tile_count, TileFunction function, void* context) override {
-    arena_.execute([&] {
+    const auto tiles = [&] {
       // Grain size 1: tiles are already coarse (hundreds of rays), and the work per tile varies
       // a lot (sky tiles are cheap), so finer stealing balances better.
       tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tile_count, 1),
@@ -39,11 +48,15 @@ class TbbScheduler final : public TileScheduler {
                           for (std::size_t tile = range.begin(); tile != range.end(); ++tile)
                             function(context, tile, slot);
                         });
-    });
+    };
+    if (arena_)
+      arena_->execute(tiles);
+    else
+      tiles();
   }
 
  private:
-  tbb::task_arena arena_;
+  std::optional<tbb::task_arena> arena_;
 };
 
 // Workers sleep on a condition variable between runs; within a run every thread, the caller
