@@ -4,8 +4,9 @@
 // thread, with Embree's refitted and motion scenes beside them on the same rays (Embree's own
 // 16-wide packet kernels). bihrt's rows also give the work a ray costs in the tree (nodes/ray,
 // tris/ray: nearest-hit traversal, for occlusion rays too, as an upper bound).
-//   trace/...      primary rays of an 800x800 image (BIHRT_BENCH_SIZE=N: NxN), framed as `bihrt bench` frames the
-//                  animation, in the renderer's tile and block order and batches of one tile;
+//   trace/...      primary rays of an 800x800 image (BIHRT_BENCH_SIZE=N: NxN), framed as
+//                  `bihrt bench` frames the animation, in the renderer's tile and block order
+//                  and batches of one tile;
 //   occlusion/...  one ambient occlusion ray per primary hit, as the renderer makes them (a
 //                  cosine-weighted direction, a tenth of the scene's diagonal long): the
 //                  incoherent rays, in batches of one tile's hits.

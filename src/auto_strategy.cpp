@@ -30,29 +30,35 @@ std::optional<AutoChoice> cheapest(const AutoEstimates& estimates) {
   return best;
 }
 
-// Whether `choice` might cost less than `best_ms` at this ray count, as far as the figures
-// tell: a frame costs at least its prepare, plus its rays at kAutoFastestTraceShare of the
-// cheapest cost per ray measured. A strategy that cannot is not served just to be measured.
-bool could_win(const AutoEstimates& estimates, AutoChoice choice, double best_ms) {
-  const std::optional<double>& prepare_ms = estimates[choice].prepare_ms;
-  if (!prepare_ms) return true;
+// The least a frame's rays can cost, as far as the figures tell: the frame's rays at
+// kAutoFastestTraceShare of the cheapest cost per ray measured (0 before any is measured).
+double least_trace_ms(const AutoEstimates& estimates) {
   std::optional<double> fastest_ms_per_ray;
   for (const AutoChoice c : kAutoChoices)
     if (const auto ms = predicted_ms_per_ray(estimates, c))
       fastest_ms_per_ray = std::min(fastest_ms_per_ray.value_or(*ms), *ms);
-  return *prepare_ms +
-             kAutoFastestTraceShare * double(estimates.rays) * fastest_ms_per_ray.value_or(0.0) <
-         best_ms;
+  return kAutoFastestTraceShare * double(estimates.rays) * fastest_ms_per_ray.value_or(0.0);
+}
+
+// Whether `choice` might cost less than `best_ms` at this ray count: a frame costs at least its
+// prepare plus least_trace_ms. A strategy that cannot is not served just to be measured.
+bool could_win(const AutoEstimates& estimates, AutoChoice choice, double best_ms,
+               double least_trace) {
+  const std::optional<double>& prepare_ms = estimates[choice].prepare_ms;
+  return !prepare_ms || *prepare_ms + least_trace < best_ms;
 }
 
 // The first frames, while a cost is missing: of the unmeasured ones that could win, the one
 // idle longest.
 std::optional<AutoChoice> unmeasured(const AutoEstimates& estimates,
                                      std::optional<AutoChoice> best) {
+  const std::optional<double> best_ms =
+      best ? predicted_frame_ms(estimates, *best) : std::optional<double>{};
+  const double least_trace = least_trace_ms(estimates);
   std::optional<AutoChoice> pick;
   for (const AutoChoice c : kAutoChoices) {
     if (predicted_frame_ms(estimates, c)) continue;
-    if (best && !could_win(estimates, c, *predicted_frame_ms(estimates, *best))) continue;
+    if (best_ms && !could_win(estimates, c, *best_ms, least_trace)) continue;
     if (!pick || estimates[c].frames_idle > estimates[*pick].frames_idle) pick = c;
   }
   return pick;
@@ -118,10 +124,11 @@ AutoDecision choose_among(const AutoEstimates& estimates) {
   const double best_ms = *predicted_frame_ms(estimates, best);
   // One re-measurement at a time: the best serves between any two.
   if (estimates[best].frames_idle != 0) return {best, AutoReason::kCheapest, {}};
+  const double least_trace = least_trace_ms(estimates);
   std::optional<AutoChoice> due;
   for (const AutoChoice c : kAutoChoices) {
     const auto ms = predicted_frame_ms(estimates, c);
-    if (c == best || !ms || !could_win(estimates, c, best_ms)) continue;
+    if (c == best || !ms || !could_win(estimates, c, best_ms, least_trace)) continue;
     const double ratio = best_ms > 0.0 ? *ms / best_ms : 1.0;
     if (double(estimates[c].frames_idle) < remeasure_period(ratio, estimates[c].frames_measured))
       continue;

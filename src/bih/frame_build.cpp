@@ -30,8 +30,9 @@ TriangleVertices slot_vertices(std::span<const Face> faces, std::span<const Vec3
 /// The ref of triangle `index` with its key: the one definition eager's and lazy's builds
 /// share, which keeps their trees equal node for node. Always inlined: as a call, each ref went
 /// through memory, and eager, which keeps only the key, still stored the whole box.
-[[gnu::always_inline]] inline PrimRef keyed_triangle_ref(std::span<const Face> faces, const BlendedFrame& frame,
-                           std::uint32_t index) {
+[[gnu::always_inline]] inline PrimRef keyed_triangle_ref(std::span<const Face> faces,
+                                                         const BlendedFrame& frame,
+                                                         std::uint32_t index) {
   PrimRef ref = triangle_ref(faces[index], frame.positions, index);
   ref.key = frame.grid.key(ref);
   return ref;

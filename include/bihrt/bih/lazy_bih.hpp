@@ -32,7 +32,6 @@
 //   grows, so no reader sees storage move.
 #pragma once
 
-#include <array>
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
