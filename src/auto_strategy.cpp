@@ -5,15 +5,18 @@
 #include <cstdio>
 #include <functional>
 
+#include "batch_clock.hpp"
+
 namespace bihrt {
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
-std::int64_t now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
-      .count();
+/// The clock of every AutoStrategy's batch timings, made by the first one's constructor.
+const BatchClock& batch_clock() {
+  static const BatchClock clock;
+  return clock;
 }
 
 void update(std::optional<double>& average, double sample, bool smoothed) {
@@ -200,13 +203,13 @@ void record_auto_frame(AutoEstimates& estimates, AutoChoice served, const FrameM
 
 // ---- the frame's tally -------------------------------------------------------------------
 
-void AutoStrategy::FrameTally::add(std::int64_t start_ns, std::int64_t end_ns,
+void AutoStrategy::FrameTally::add(std::int64_t start_ticks, std::int64_t end_ticks,
                                    std::size_t ray_count) {
   Batches& mine = threads.mine();
-  mine.busy_ns.fetch_add(end_ns - start_ns, std::memory_order_relaxed);
+  mine.busy_ticks.fetch_add(end_ticks - start_ticks, std::memory_order_relaxed);
   mine.rays.fetch_add(ray_count, std::memory_order_relaxed);
-  update_extreme(mine.first_start_ns, start_ns, std::less<>{});
-  update_extreme(mine.last_end_ns, end_ns, std::greater<>{});
+  update_extreme(mine.first_start_ticks, start_ticks, std::less<>{});
+  update_extreme(mine.last_end_ticks, end_ticks, std::greater<>{});
 }
 
 FrameMeasurement AutoStrategy::FrameTally::take() {
@@ -216,19 +219,19 @@ FrameMeasurement AutoStrategy::FrameTally::take() {
   std::int64_t last = std::numeric_limits<std::int64_t>::min();
   threads.for_each([&](Batches& batches) {
     frame.rays += batches.rays.exchange(0, std::memory_order_relaxed);
-    busy += batches.busy_ns.exchange(0, std::memory_order_relaxed);
+    busy += batches.busy_ticks.exchange(0, std::memory_order_relaxed);
     first =
-        std::min(first, batches.first_start_ns.exchange(std::numeric_limits<std::int64_t>::max(),
-                                                        std::memory_order_relaxed));
-    last = std::max(last, batches.last_end_ns.exchange(std::numeric_limits<std::int64_t>::min(),
-                                                       std::memory_order_relaxed));
+        std::min(first, batches.first_start_ticks.exchange(std::numeric_limits<std::int64_t>::max(),
+                                                           std::memory_order_relaxed));
+    last = std::max(last, batches.last_end_ticks.exchange(std::numeric_limits<std::int64_t>::min(),
+                                                          std::memory_order_relaxed));
   });
   if (frame.rays == 0) return frame;
   // The build it is weighed against is parallel wall-clock time, so tracing must be too: the
   // sum over threads counts each millisecond once per thread. The span from the first batch to
   // the last is the wall-clock time, unless one thread called with pauses between its batches
   // (then the sum is smaller, and right).
-  frame.trace_ms = double(std::min(busy, last - first)) * 1e-6;
+  frame.trace_ms = double(std::min(busy, last - first)) * batch_clock().ns_per_tick() * 1e-6;
   return frame;
 }
 
@@ -238,12 +241,12 @@ class AutoStrategy::BatchTimer {
   BatchTimer(FrameTally& tally, std::size_t rays) : tally_(tally), rays_(rays) {}
   BatchTimer(const BatchTimer&) = delete;
   BatchTimer& operator=(const BatchTimer&) = delete;
-  ~BatchTimer() { tally_.add(start_ns_, now_ns(), rays_); }
+  ~BatchTimer() { tally_.add(start_ticks_, batch_clock().ticks(), rays_); }
 
  private:
   FrameTally& tally_;
   std::size_t rays_;
-  std::int64_t start_ns_ = now_ns();
+  std::int64_t start_ticks_ = batch_clock().ticks();
 };
 
 // ---- the strategy ------------------------------------------------------------------------
@@ -260,6 +263,8 @@ AutoStrategy::AutoStrategy(const Animation& animation, const BihConfig& config)
       refit_(animation, config),
       lazy_(animation, config),
       precomputed_(animation, with_sah(config)) {
+  // Made first, so that the warm-up below is the first span its rate is measured over.
+  (void)batch_clock();
   // A first build allocates all of a strategy's storage, which costs ten times a rebuild; done
   // here, it belongs to the setup instead of skewing the first measurement.
   const auto start = Clock::now();

@@ -11,6 +11,7 @@
 #include <thread>
 #include <vector>
 
+#include "../src/batch_clock.hpp"
 #include "bihrt/auto_strategy.hpp"
 #include "strategy_checks.hpp"
 #include "test_scenes.hpp"
@@ -100,6 +101,46 @@ TEST(AutoStrategy, MeasuresTheBatchCallsOfEachFrame) {
     sah.heuristic = SplitHeuristic::kSah;
     return 2 * eager.memory_bytes() + PrecomputedStrategy(soup, sah).memory_bytes();
   }());
+}
+
+TEST(AutoStrategy, TimesEachStrategysBatchesAsTheWallClockDoes) {
+  const Animation soup = test::make_triangle_soup(4000, 3, 0.2f, 5);
+  AutoStrategy strategy(soup, {});
+  const auto rays = test::make_test_rays(soup, 0.5f, 40000, 3);
+  std::vector<Hit> hits(rays.size());
+  // Exploration serves each strategy once: its first figure is that frame's, taken whole.
+  strategy.prepare(0.5f);
+  for (std::size_t frame = 0; frame < kAutoChoiceCount; ++frame) {
+    const std::string served(strategy.serving());
+    const auto start = std::chrono::steady_clock::now();
+    strategy.intersect_batch(rays, hits);
+    const double wall_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    strategy.prepare(0.5f);
+    const AutoChoice measured = kAutoChoices[frame];
+    ASSERT_EQ(served, auto_choice_name(measured));
+    const double traced_ms = *strategy.estimates()[measured].ms_per_ray * double(rays.size());
+    // The batch clock's figure is within the timer's own cost and its rate's error of the
+    // steady clock's around the call.
+    EXPECT_LE(traced_ms, wall_ms * 1.01) << served;
+    EXPECT_GE(traced_ms, wall_ms * 0.9) << served;
+  }
+}
+
+TEST(BatchClock, TicksTurnIntoTheNanosecondsOfTheSteadyClock) {
+  const BatchClock clock;
+  std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  const auto steady_start = std::chrono::steady_clock::now();
+  const std::int64_t start = clock.ticks();
+  std::this_thread::sleep_for(std::chrono::milliseconds(30));
+  const std::int64_t end = clock.ticks();
+  const double steady_ns =
+      std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - steady_start)
+          .count();
+  ASSERT_GT(end, start);
+  const double clock_ns = double(end - start) * clock.ns_per_tick();
+  EXPECT_NEAR(clock_ns, steady_ns, 0.02 * steady_ns)
+      << (clock.counts_tsc() ? "time-stamp counter" : "steady_clock");
 }
 
 TEST(AutoStrategy, CountsEveryRayWhenManyThreadsTraceAtOnce) {

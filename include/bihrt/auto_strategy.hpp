@@ -195,17 +195,18 @@ class AutoStrategy final : public Strategy {
   /// updates of one shared line each cost a tenth of a small frame's tracing). Relaxed atomics
   /// suffice: each field is a sum, minimum or maximum whose order does not matter, and
   /// prepare() reads them only after the frame's threads have finished (the renderer joins
-  /// them first).
+  /// them first). Times are in ticks of the batch clock (src/batch_clock.hpp), which take()
+  /// turns into milliseconds.
   struct FrameTally {
     struct Batches {
-      std::atomic<std::int64_t> busy_ns{0};
-      std::atomic<std::int64_t> first_start_ns{std::numeric_limits<std::int64_t>::max()};
-      std::atomic<std::int64_t> last_end_ns{std::numeric_limits<std::int64_t>::min()};
+      std::atomic<std::int64_t> busy_ticks{0};
+      std::atomic<std::int64_t> first_start_ticks{std::numeric_limits<std::int64_t>::max()};
+      std::atomic<std::int64_t> last_end_ticks{std::numeric_limits<std::int64_t>::min()};
       std::atomic<std::size_t> rays{0};
     };
     PerThread<Batches> threads;
 
-    void add(std::int64_t start_ns, std::int64_t end_ns, std::size_t ray_count);
+    void add(std::int64_t start_ticks, std::int64_t end_ticks, std::size_t ray_count);
     /// Takes the frame's measurement and starts a new frame. Between frames only.
     FrameMeasurement take();
   };
