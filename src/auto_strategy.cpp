@@ -71,8 +71,8 @@ std::optional<AutoChoice> unmeasured(const AutoEstimates& estimates,
 // measured again, having been measured in `frames_measured` frames.
 double remeasure_period(double ratio, std::uint32_t frames_measured) {
   if (frames_measured <= 1) return ratio < kAutoColdFactor ? 1.0 : double(kAutoRemeasureFrames);
-  return std::min(double(kAutoRemeasureFrames) * std::max(ratio * ratio, 1.0),
-                  double(kAutoMaxRemeasureFrames));
+  return std::clamp((ratio - 1.0) / kAutoRemeasureShare, double(kAutoRemeasureFrames),
+                    double(kAutoMaxRemeasureFrames));
 }
 
 // An atomic minimum or maximum (std::atomic has no fetch_min before C++26).

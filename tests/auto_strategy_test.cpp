@@ -289,35 +289,38 @@ TEST(AutoDecision, DoesNotTryWhatCannotWin) {
 }
 
 TEST(AutoDecision, RemeasuresALoserSoonerTheCloserItIs) {
-  // 90,000 rays: precomputed 16.2 ms, lazy 16.25 (a close call: due after 16.1 frames idle),
-  // refit 17.12 (ratio 1.057: after 17.9), eager 19.4 (1.198: after 22.9).
-  AutoEstimates e = measured(90'000, kCosts, 16);
+  // 90,000 rays: precomputed 16.2 ms, lazy 16.25 and refit 17.12 (1.003 and 1.057 times as
+  // dear: due after kAutoRemeasureFrames idle), eager 19.4 (1.198 times: 0.198 /
+  // kAutoRemeasureShare, after 49.4).
+  AutoEstimates e = measured(90'000, kCosts, kAutoRemeasureFrames - 1);
   e[AutoChoice::kPrecomputed].frames_idle = 0;
   EXPECT_EQ(decide_auto_strategy(e).choice, AutoChoice::kPrecomputed);
-  e[AutoChoice::kLazy].frames_idle = 17;
+  e[AutoChoice::kLazy].frames_idle = kAutoRemeasureFrames;
   EXPECT_EQ(decide_auto_strategy(e).choice, AutoChoice::kLazy);
   EXPECT_EQ(decide_auto_strategy(e).reason, AutoReason::kRemeasure);
   e[AutoChoice::kLazy].frames_idle = 0;
-  e[AutoChoice::kEager].frames_idle = 22;
+  e[AutoChoice::kRefit].frames_idle = 0;
+  e[AutoChoice::kEager].frames_idle = 49;
   EXPECT_EQ(decide_auto_strategy(e).choice, AutoChoice::kPrecomputed);
-  e[AutoChoice::kEager].frames_idle = 23;
+  e[AutoChoice::kEager].frames_idle = 50;
   EXPECT_EQ(decide_auto_strategy(e).choice, AutoChoice::kEager);
   // Of several due, the one idle longest.
-  e[AutoChoice::kRefit].frames_idle = 24;
+  e[AutoChoice::kRefit].frames_idle = 51;
   EXPECT_EQ(decide_auto_strategy(e).choice, AutoChoice::kRefit);
   // Never two re-measurements in a row: the best serves between them.
   e[AutoChoice::kPrecomputed].frames_idle = 1;
   EXPECT_EQ(decide_auto_strategy(e).choice, AutoChoice::kPrecomputed);
   EXPECT_EQ(decide_auto_strategy(e).reason, AutoReason::kCheapest);
 
-  // A loser twice as dear waits 16 * 2^2 frames, and no loser longer than the cap.
+  // A loser twice as dear waits 1 / kAutoRemeasureShare (250) frames, and no loser longer than
+  // the cap.
   AllCosts twice = kCosts;
   for (Costs& c : twice) c = {0.0, 2e-4};
   twice[0].ms_per_ray = 1e-4;
-  AutoEstimates far = measured(1000, twice, 63);
+  AutoEstimates far = measured(1000, twice, 249);
   far[AutoChoice::kPrecomputed].frames_idle = 0;
   EXPECT_EQ(choose_auto_strategy(far), AutoChoice::kPrecomputed);
-  far[AutoChoice::kEager].frames_idle = 64;
+  far[AutoChoice::kEager].frames_idle = 251;
   EXPECT_EQ(choose_auto_strategy(far), AutoChoice::kEager);
   AllCosts dear = twice;
   for (Costs& c : dear) c.ms_per_ray = 2e-3;  // 20 times precomputed's

@@ -45,13 +45,19 @@ inline constexpr std::array<AutoChoice, kAutoChoiceCount> kAutoChoices = {
 /// The strategy's name: "precomputed-sah", "refit", "lazy", "eager".
 std::string_view auto_choice_name(AutoChoice choice);
 
-/// A loser is served again after this many frames without serving, times the square of how
-/// many times dearer it was predicted (up to kAutoMaxRemeasureFrames), so that a change of view
-/// or of motion that makes it the better choice is noticed. A loser twice as dear comes back
-/// every 64 frames, which costs the most: 1/64 of a frame each. At 60 fps a close call is
-/// re-checked about every 0.3 s. A loser measured in one frame only is re-checked after this
-/// many frames whatever its cost: a first frame runs on cold caches, and its figure may be
-/// twice the true one.
+/// A loser is served again, so that a change of view or of motion that makes it the better
+/// choice is noticed, after as many frames without serving as keep what its re-measurements
+/// cost within kAutoRemeasureShare of the frames between them: a loser predicted r times as
+/// dear costs r - 1 frames' worth extra when it serves, so it idles (r - 1) /
+/// kAutoRemeasureShare frames, at least kAutoRemeasureFrames and at most
+/// kAutoMaxRemeasureFrames. A close call is re-checked every 16 frames (0.3 s at 60 fps), a
+/// loser 25% dearer every 62, one 2x as dear every 250. (The square of r times 16, the rule
+/// before, cost up to 1/64 of every frame per loser: 3% of the doll's 200x200 frames in a
+/// simulation with its measured costs, against 1.3% now; the tests' frame loops say how it
+/// follows a changing view.) A loser measured in one frame only is re-checked after
+/// kAutoRemeasureFrames whatever its cost: a first frame runs on cold caches, and its figure
+/// may be twice the true one.
+inline constexpr double kAutoRemeasureShare = 0.004;
 inline constexpr std::uint32_t kAutoRemeasureFrames = 16;
 inline constexpr std::uint32_t kAutoMaxRemeasureFrames = 256;
 
