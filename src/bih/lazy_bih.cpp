@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "cut_choice.hpp"
+#include "node_partition.hpp"
 
 namespace bihrt {
 
@@ -89,7 +90,7 @@ void LazyBih::build_node(std::uint32_t index) const {
     }
     task.depth += cut_count;
   }
-  const NodeSplit split = split_node(refs_, task, config_, grid_);
+  const NodeSplit split = detail::split_node_inline(refs_, task, config_, grid_);
   if (split.is_leaf) {
     for (std::uint32_t i = task.begin; i < task.end; ++i) prim_ids_[i] = refs_[i].prim;
     if (leaf_fill_.function)
