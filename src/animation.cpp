@@ -1,6 +1,7 @@
 #include "bihrt/animation.hpp"
 
 #include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 #include <algorithm>
 #include <cmath>
@@ -103,8 +104,11 @@ BBox Animation::blend_positions(float time, std::span<Vec3> out) const {
 
 void Animation::blend_normals(float time, std::span<Vec3> out) const {
   const KeyframeTime at = locate(time);
-  for (std::size_t i = 0; i < out.size(); ++i)
-    out[i] = blended_normal(static_cast<std::uint32_t>(i), at);
+  // Every frame's shading waits for it (a normalize per vertex): spread it over the cores too.
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, out.size(), 8192), [&](const auto& r) {
+    for (std::size_t i = r.begin(); i < r.end(); ++i)
+      out[i] = blended_normal(static_cast<std::uint32_t>(i), at);
+  });
 }
 
 Vec3 Animation::blended_normal(std::uint32_t vertex, KeyframeTime at) const {
