@@ -175,19 +175,23 @@ void record_auto_frame(AutoEstimates& estimates, AutoChoice served, const FrameM
     ++other.frames_idle;
   }
   inner.frames_idle = 0;
+  // Many more or fewer rays (a new image size): every figure was measured on other rays. The
+  // served one's new figure is taken whole, not averaged with them, and like the idle ones'
+  // it counts as measured once, so that each is re-checked soon: the first frame at a new size
+  // runs on cold caches, and may be twice the true cost.
+  const double change = double(frame.rays) / double(std::max<std::size_t>(estimates.rays, 1));
+  const bool resized = estimates.rays > 0 && frame.rays > 0 &&
+                       (change > kAutoRaysChange || change < 1.0 / kAutoRaysChange);
+  const bool smoothed = consecutive && !resized;
   // A frame without batch rays says nothing of the cost per ray.
   if (frame.rays > 0) {
-    update(inner.ms_per_ray, frame.trace_ms / double(frame.rays), consecutive);
+    update(inner.ms_per_ray, frame.trace_ms / double(frame.rays), smoothed);
     ++inner.frames_measured;
   }
-  update(inner.prepare_ms, frame.prepare_ms, consecutive);
-  // Many more or fewer rays (a new image size): what the idle ones cost per ray was measured on
-  // other rays, so each is re-checked soon, as if measured once.
-  const double change = double(frame.rays) / double(std::max<std::size_t>(estimates.rays, 1));
-  if (estimates.rays > 0 && frame.rays > 0 &&
-      (change > kAutoRaysChange || change < 1.0 / kAutoRaysChange))
+  update(inner.prepare_ms, frame.prepare_ms, smoothed);
+  if (resized)
     for (const AutoChoice c : kAutoChoices)
-      if (c != served) estimates[c].frames_measured = std::min(estimates[c].frames_measured, 1u);
+      estimates[c].frames_measured = std::min(estimates[c].frames_measured, 1u);
   estimates.rays = frame.rays;
   // A hand-over: each of the two is from now on scaled by the other's cost per ray.
   if (previous && inner.ms_per_ray) {

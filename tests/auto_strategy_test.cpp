@@ -400,12 +400,21 @@ TEST(AutoDecision, RecordingSmoothsConsecutiveFramesAndReplacesStaleCosts) {
   record_auto_frame(e, AutoChoice::kPrecomputed, {500, 1.0, 0.0});
   EXPECT_EQ(eager.frames_idle, 2u);
 
-  // Eight times the rays (a larger image): the idle eager's cost per ray becomes provisional.
+  // Eight times the rays (a larger image): every cost per ray becomes provisional, the idle
+  // eager's and the serving precomputed's, whose new figure is taken whole rather than averaged
+  // with the smaller image's.
   record_auto_frame(e, AutoChoice::kPrecomputed, {500, 1.0, 0.0});
   EXPECT_EQ(eager.frames_measured, 2u);
-  record_auto_frame(e, AutoChoice::kPrecomputed, {4000, 8.0, 0.0});
+  EXPECT_EQ(precomputed.frames_measured, 2u);
+  record_auto_frame(e, AutoChoice::kPrecomputed, {4000, 16.0, 0.5});
   EXPECT_EQ(eager.frames_measured, 1u);
-  EXPECT_EQ(precomputed.frames_measured, 3u);
+  EXPECT_EQ(precomputed.frames_measured, 1u);
+  EXPECT_DOUBLE_EQ(*precomputed.ms_per_ray, 4e-3);
+  EXPECT_DOUBLE_EQ(*precomputed.prepare_ms, 0.5);
+  // At the new size, frames average again.
+  record_auto_frame(e, AutoChoice::kPrecomputed, {4000, 8.0, 0.5});
+  EXPECT_DOUBLE_EQ(*precomputed.ms_per_ray, 4e-3 + kAutoSmoothing * (2e-3 - 4e-3));
+  EXPECT_EQ(precomputed.frames_measured, 2u);
 
   // Back from idling: the new view's costs replace the old ones.
   record_auto_frame(e, AutoChoice::kEager, {4000, 20.0, 3.0});
