@@ -6,7 +6,9 @@
 // the clock counts its ticks, and turns them into nanoseconds at the rate measured against
 // steady_clock since the clock was made: a span that grows with every frame, so the rate is
 // as exact as steady_clock over it. Elsewhere (another architecture, or a TSC that may stop or
-// change speed) a tick is a steady_clock nanosecond.
+// change speed) a tick is a steady_clock nanosecond. A frame's span from its first batch to its
+// last takes ticks of different cores, whose counters run in step where they are invariant
+// (as the kernel checks at boot); a core out of step would skew auto's figures, never a hit.
 #pragma once
 
 #include <chrono>
