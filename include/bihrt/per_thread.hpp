@@ -1,11 +1,13 @@
-// PerThread: a value per thread, each on a cache line of its own, for the tallies that many
-// threads add to at once. A line that two cores write in turn moves between them on every
-// write, which costs more than the adding (a quarter of the lazy tree's node build, when both
-// cores counted its nodes on one line).
+// PerThread: a value per thread, each on a cache line of its own, and StripedTally, a sum kept
+// that way, for the tallies that many threads add to at once. A line that two cores write in
+// turn moves between them on every write, which costs more than the adding (a quarter of the
+// lazy tree's node build, when both cores counted its nodes on one line).
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstddef>
+#include <cstdint>
 
 namespace bihrt {
 
@@ -34,6 +36,23 @@ class PerThread {
     T value;
   };
   std::array<Slot, kSlots> slots_{};
+};
+
+/// A sum that many threads add to, a cache line per thread (PerThread).
+class StripedTally {
+ public:
+  void add(std::uint64_t amount) { stripes_.mine().fetch_add(amount, std::memory_order_relaxed); }
+  std::uint64_t total() const {
+    std::uint64_t sum = 0;
+    stripes_.for_each([&](const auto& stripe) { sum += stripe.load(std::memory_order_relaxed); });
+    return sum;
+  }
+  void clear() {
+    stripes_.for_each([](auto& stripe) { stripe.store(0, std::memory_order_relaxed); });
+  }
+
+ private:
+  PerThread<std::atomic<std::uint64_t>> stripes_;
 };
 
 }  // namespace bihrt

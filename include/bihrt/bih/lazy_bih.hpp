@@ -59,23 +59,6 @@ struct LazyLeafFill {
   void* context = nullptr;
 };
 
-/// A sum that many threads add to, a cache line per thread (PerThread).
-class StripedTally {
- public:
-  void add(std::uint64_t amount) { stripes_.mine().fetch_add(amount, std::memory_order_relaxed); }
-  std::uint64_t total() const {
-    std::uint64_t sum = 0;
-    stripes_.for_each([&](const auto& stripe) { sum += stripe.load(std::memory_order_relaxed); });
-    return sum;
-  }
-  void clear() {
-    stripes_.for_each([](auto& stripe) { stripe.store(0, std::memory_order_relaxed); });
-  }
-
- private:
-  PerThread<std::atomic<std::uint64_t>> stripes_;
-};
-
 class LazyBih {
  public:
   /// Starts a new tree over `refs`, whose box is `bounds` and whose keys are set for `grid`
