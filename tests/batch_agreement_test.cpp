@@ -5,11 +5,13 @@
 // active_isa(); this is their guard on the ray sets where packets go wrong: coherent camera
 // tiles, rays of one packet pointing different ways, packets with inactive lanes (an empty
 // interval, a zero direction), batch sizes that leave a partial packet, batches whose chunks are
-// partly coherent and partly mixed, finite intervals, and for the keyframe-pair trees one
-// packet whose rays carry different times.
+// partly coherent and partly mixed, finite intervals, short rays around surface points (the
+// any-hit stream's shared leaves), and for the keyframe-pair trees one packet whose rays carry
+// different times.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <memory>
 #include <random>
 #include <string>
@@ -103,6 +105,29 @@ std::vector<Ray> coherent_and_mixed(const Animation& animation, float time) {
   return rays;
 }
 
+/// Ambient-occlusion-like rays: from just off each surface point a camera tile hits, several
+/// short rays in random directions. Many of them reach the same leaves, so the any-hit stream
+/// (occlusion_stream.hpp) carries lists longer than a packet down to shared leaves, and rays
+/// blocked in one subtree drop out of the lists still waiting for another.
+std::vector<Ray> around_hits(const Animation& animation, float time, const Strategy& eager) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
+  const float length = 0.15f * animation.union_bounds().diagonal();
+  std::vector<Ray> rays;
+  for (const Ray& camera : camera_tiles(animation, time)) {
+    const Hit hit = eager.intersect(camera);
+    if (!hit.found()) continue;
+    const Vec3 point = camera.origin + (0.999f * hit.t) * camera.direction;
+    for (int k = 0; k < 4; ++k) {
+      const Vec3 direction{unit(rng), unit(rng), unit(rng)};
+      if (dot(direction, direction) == 0.0f) continue;
+      rays.push_back(
+          Ray{point, direction, 0.0f, length / std::sqrt(dot(direction, direction)), time});
+    }
+  }
+  return rays;
+}
+
 std::vector<RaySet> ray_sets(const Animation& animation, float time) {
   std::vector<RaySet> sets;
   sets.push_back({"camera tiles", camera_tiles(animation, time), 256});
@@ -122,6 +147,7 @@ std::vector<RaySet> ray_sets(const Animation& animation, float time) {
   std::vector<Hit> hits;
   for (const Ray& ray : whole) hits.push_back((*eager)->intersect(ray));
   sets.push_back({"finite intervals", test::make_interval_rays(whole, hits, 4), 48});
+  sets.push_back({"around hits", around_hits(animation, time, **eager), 1024});
   return sets;
 }
 

@@ -9,11 +9,24 @@
 
 #include <immintrin.h>
 
+#include <array>
 #include <cstdint>
 
 #include "transpose_8x8.hpp"
 
 namespace bihrt::simd {
+
+/// For each 8-bit lane mask, the indices of its set lanes in order, one per byte: the
+/// permutation that compresses them (AVX2 has no compress instruction).
+inline constexpr std::array<std::uint64_t, 256> kCompressPermutations8 = [] {
+  std::array<std::uint64_t, 256> table{};
+  for (unsigned mask = 0; mask < 256; ++mask) {
+    unsigned next = 0;
+    for (unsigned lane = 0; lane < 8; ++lane)
+      if ((mask >> lane) & 1u) table[mask] |= std::uint64_t(lane) << (8 * next++);
+  }
+  return table;
+}();
 
 struct Lanes8 {
   static constexpr int kWidth = 8;
@@ -35,6 +48,19 @@ struct Lanes8 {
   static void store_int(std::uint32_t* p, Int x) {
     _mm256_store_si256(reinterpret_cast<__m256i*>(p), x);
   }
+  static Float load_unaligned(const float* p) { return _mm256_loadu_ps(p); }
+  static Int load_int_unaligned(const std::uint32_t* p) {
+    return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p));
+  }
+  static void store_unaligned(float* p, Float x) { _mm256_storeu_ps(p, x); }
+  static void store_int_unaligned(std::uint32_t* p, Int x) {
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), x);
+  }
+  /// base[index[k]] in each lane k; every index must be in range.
+  static Float gather(const float* base, Int index) { return _mm256_i32gather_ps(base, index, 4); }
+  /// The lanes of `m`, in order, moved down to the lowest lanes (the rest unspecified).
+  static Float compress(Mask m, Float x) { return _mm256_permutevar8x32_ps(x, permutation(m)); }
+  static Int compress_int(Mask m, Int x) { return _mm256_permutevar8x32_epi32(x, permutation(m)); }
 
   /// out[j] = (rows[0][j], ..., rows[7][j]) for j < 8: eight rows of eight floats, transposed.
   static void load_transposed(const float* const rows[kWidth], Float out[8]) {
@@ -98,6 +124,12 @@ struct Lanes8 {
   static std::uint32_t bits(Mask m) { return std::uint32_t(_mm256_movemask_ps(m)); }
   /// The sign bit of each lane, as lane bits.
   static std::uint32_t sign_bits(Float x) { return std::uint32_t(_mm256_movemask_ps(x)); }
+
+ private:
+  static Int permutation(Mask m) {
+    const auto packed = std::int64_t(kCompressPermutations8[bits(m)]);
+    return _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(packed));
+  }
 };
 
 }  // namespace bihrt::simd

@@ -31,6 +31,19 @@ struct Lanes16 {
   static Int broadcast_int(std::uint32_t x) { return _mm512_set1_epi32(int(x)); }
   static Int load_int(const std::uint32_t* p) { return _mm512_load_si512(p); }
   static void store_int(std::uint32_t* p, Int x) { _mm512_store_si512(p, x); }
+  static Float load_unaligned(const float* p) { return _mm512_loadu_ps(p); }
+  static Int load_int_unaligned(const std::uint32_t* p) { return _mm512_loadu_si512(p); }
+  static void store_unaligned(float* p, Float x) { _mm512_storeu_ps(p, x); }
+  static void store_int_unaligned(std::uint32_t* p, Int x) { _mm512_storeu_si512(p, x); }
+  /// base[index[k]] in each lane k; every index must be in range. (The masked form: GCC 12
+  /// warns that the plain one reads an undefined register.)
+  static Float gather(const float* base, Int index) {
+    return _mm512_mask_i32gather_ps(_mm512_setzero_ps(), kAll, index, base, 4);
+  }
+  /// The lanes of `m`, in order, moved down to the lowest lanes (the rest zero). A compress
+  /// into a register and a full store: Zen 4 runs the compress that stores to memory slowly.
+  static Float compress(Mask m, Float x) { return _mm512_maskz_compress_ps(m, x); }
+  static Int compress_int(Mask m, Int x) { return _mm512_maskz_compress_epi32(m, x); }
 
   /// out[j] = (rows[0][j], ..., rows[15][j]) for j < 8: sixteen rows of eight floats,
   /// transposed (as two 8 x 8 blocks in 256-bit halves, joined at the end).

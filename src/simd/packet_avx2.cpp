@@ -17,6 +17,7 @@
 BIHRT_TARGET_BEGIN("avx2")
 
 #include "lanes_avx2.hpp"
+#include "occlusion_stream.hpp"
 #include "packet_traversal.hpp"
 
 namespace bihrt::simd {

@@ -17,6 +17,7 @@
 BIHRT_TARGET_BEGIN("avx512f,avx512vl,avx512dq,avx512bw")
 
 #include "lanes_avx512.hpp"
+#include "occlusion_stream.hpp"
 #include "packet_traversal.hpp"
 
 namespace bihrt::simd {

@@ -5,8 +5,9 @@
 //
 // A packet's lanes must share the signs of their directions, which fix the near/far order at
 // every node; the rays of a batch are grouped by direction octant and a group too small to pay
-// for a packet is traced one ray at a time. At a leaf, each triangle is tested against all
-// active lanes at once (the watertight test of watertight.hpp), once per shear axis the
+// for a packet is traced one ray at a time. (Incoherent any-hit rays, which need no order, go
+// through the stream traversal of occlusion_stream.hpp instead.) At a leaf, each triangle is tested
+// against all active lanes at once (the watertight test of watertight.hpp), once per shear axis the
 // packet's lanes use; where a shadow or occlusion packet's lanes have parted and only a few
 // reach a leaf of many triangles, each of those rays is tested against all of the leaf's
 // triangles at once instead, a triangle per lane (cheaper_ray_by_ray).
@@ -334,6 +335,14 @@ struct RayInLanes {
     for (int a = 0; a < 3; ++a) {
       origin[a] = L::broadcast(rays.origin[a][lane]);
       shear[a] = L::broadcast(rays.shear[a][lane]);
+    }
+  }
+  /// The ray of the given origin, shear (sx, sy, sz) and tmin.
+  RayInLanes(const float* ray_origin, const float* ray_shear, float ray_tmin)
+      : tmin(L::broadcast(ray_tmin)) {
+    for (int a = 0; a < 3; ++a) {
+      origin[a] = L::broadcast(ray_origin[a]);
+      shear[a] = L::broadcast(ray_shear[a]);
     }
   }
 };
@@ -665,38 +674,32 @@ void trace_any(const PacketRays<L>& rays, LaneBits lanes, std::uint8_t* occluded
 }
 
 /// Rays of a batch put in an order that keeps each direction octant together (a stable
-/// counting sort of their indices), so that incoherent rays (ambient occlusion) still fill
-/// packets whose lanes share their signs. (A template over L only to give each ISA's copy a
-/// name of its own: see the top of this file.)
+/// counting sort of their indices), so that incoherent rays still fill packets whose lanes
+/// share their signs. (A template over L only to give each ISA's copy a name of its own: see
+/// the top of this file.)
 template <class L>
 class OctantOrder {
  public:
-  void clear() {
-    indices_.clear();
-    keys_.clear();
-  }
-  /// Adds rays[first, first + count) to the rays to sort.
-  void add(std::span<const Ray> rays, std::size_t first, std::size_t count) {
-    for (std::size_t i = first; i < first + count; ++i) {
-      indices_.push_back(std::uint32_t(i));
-      keys_.push_back(octant_of(rays[i].direction));
-    }
-  }
-  /// The indices added, octant by octant; runs()[k] .. runs()[k + 1] is octant k's.
-  std::span<const std::uint32_t> sort() {
+  /// The indices `indices`, octant by octant; runs()[k] .. runs()[k + 1] is octant k's.
+  std::span<const std::uint32_t> sort(std::span<const Ray> rays,
+                                      std::span<const std::uint32_t> indices) {
+    keys_.resize(indices.size());
     runs_.fill(0);
-    for (const std::uint8_t key : keys_) ++runs_[key + 1u];
+    for (std::size_t i = 0; i < indices.size(); ++i) {
+      keys_[i] = octant_of(rays[indices[i]].direction);
+      ++runs_[keys_[i] + 1u];
+    }
     for (std::size_t k = 1; k < runs_.size(); ++k) runs_[k] += runs_[k - 1];
     std::array<std::uint32_t, 8> next;
     std::copy_n(runs_.begin(), 8, next.begin());
-    sorted_.resize(indices_.size());
-    for (std::size_t i = 0; i < indices_.size(); ++i) sorted_[next[keys_[i]]++] = indices_[i];
+    sorted_.resize(indices.size());
+    for (std::size_t i = 0; i < indices.size(); ++i) sorted_[next[keys_[i]]++] = indices[i];
     return sorted_;
   }
   const std::array<std::uint32_t, 9>& runs() const { return runs_; }
 
  private:
-  std::vector<std::uint32_t> indices_, sorted_;
+  std::vector<std::uint32_t> sorted_;
   std::vector<std::uint8_t> keys_;
   std::array<std::uint32_t, 9> runs_{};
 
@@ -705,71 +708,121 @@ class OctantOrder {
   }
 };
 
-/// The packet driver of both queries. The batch is read in chunks of W consecutive rays; a
-/// chunk whose rays share their direction signs (primary and shadow rays, mostly) is traced
-/// where it lies, and the rays of the other chunks are traced afterwards in octant order.
-/// Within a chunk, the lanes that share their signs form a packet, and groups too small for
-/// one are traced one ray at a time. trace_packet(chunk, lanes, out) answers the lanes of a
-/// packet into out[lane], trace_single(ray) one ray; lanes that miss every tree's box in
-/// `boxes` get `miss`.
+/// Traces chunks of up to W rays of a batch: within a chunk, the lanes that share their signs
+/// form a packet, and groups too small for one are traced one ray at a time.
+/// trace_packet(chunk, lanes, out) answers the lanes of a packet into out[lane], trace_single(ray)
+/// one ray; lanes that miss every tree's box in `boxes` get `miss`.
 template <class L, class Out, class PacketFn, class SingleFn>
-void trace_in_packets(std::span<const Ray> rays, std::span<Out> answers,
-                      std::span<const BBox> boxes, Out miss, PacketFn&& trace_packet,
-                      SingleFn&& trace_single) {
-  constexpr int W = L::kWidth;
-  PacketRays<L> chunk;
-  Out lane_answers[W];
-  // Answers the rays rays[index[lane]], lane < count, into lane_answers.
-  const auto trace_chunk = [&](const GatheredRays<L>& gathered, const std::uint32_t* index,
-                               int count) {
-    LaneTriage triage = chunk.set_up(gathered, boxes);
+class ChunkTracer {
+ public:
+  ChunkTracer(std::span<const Ray> rays, std::span<const BBox> boxes, Out miss,
+              PacketFn& trace_packet, SingleFn& trace_single)
+      : rays_(rays),
+        boxes_(boxes),
+        miss_(miss),
+        trace_packet_(trace_packet),
+        trace_single_(trace_single) {}
+
+  /// Answers the rays rays[index[lane]], lane < count, into answers()[lane].
+  void trace(const GatheredRays<L>& gathered, const std::uint32_t* index, int count) {
+    LaneTriage triage = chunk_.set_up(gathered, boxes_);
     for (LaneBits lanes = triage.packet; lanes != 0;) {
-      const LaneBits group = chunk.lanes_like(lanes, std::countr_zero(lanes));
+      const LaneBits group = chunk_.lanes_like(lanes, std::countr_zero(lanes));
       lanes &= ~group;
       if (std::popcount(group) >= kMinPacketLanes<L>)
-        trace_packet(chunk, group, lane_answers);
+        trace_packet_(chunk_, group, answers_);
       else
         triage.scalar |= group;
     }
     const LaneBits traced = triage.scalar | triage.packet;
     for (int lane = 0; lane < count; ++lane)
-      if (!((traced >> lane) & 1u)) lane_answers[lane] = miss;
-    for (LaneBits rest = triage.scalar; rest != 0; rest &= rest - 1) {
-      const int lane = std::countr_zero(rest);
-      lane_answers[lane] = trace_single(rays[index[lane]]);
-    }
-  };
+      if (!((traced >> lane) & 1u)) answers_[lane] = miss_;
+    answer_singly(triage.scalar, index);
+  }
 
-  thread_local OctantOrder<L> mixed;
+  /// Sets the chunk up and answers only its lanes that cannot join a packet: the ones that
+  /// miss (with `miss`) and the ones traced singly. Returns the others, which chunk() holds.
+  LaneBits triage(const GatheredRays<L>& gathered, const std::uint32_t* index, int count) {
+    const LaneTriage triage = chunk_.set_up(gathered, boxes_);
+    const LaneBits traced = triage.scalar | triage.packet;
+    for (int lane = 0; lane < count; ++lane)
+      if (!((traced >> lane) & 1u)) answers_[lane] = miss_;
+    answer_singly(triage.scalar, index);
+    return triage.packet;
+  }
+
+  const PacketRays<L>& chunk() const { return chunk_; }
+  const Out* answers() const { return answers_; }
+
+ private:
+  void answer_singly(LaneBits lanes, const std::uint32_t* index) {
+    for (LaneBits rest = lanes; rest != 0; rest &= rest - 1) {
+      const int lane = std::countr_zero(rest);
+      answers_[lane] = trace_single_(rays_[index[lane]]);
+    }
+  }
+
+  std::span<const Ray> rays_;
+  std::span<const BBox> boxes_;
+  Out miss_;
+  PacketFn& trace_packet_;
+  SingleFn& trace_single_;
+  PacketRays<L> chunk_;
+  Out answers_[L::kWidth];
+};
+
+/// The packet driver of both queries. The batch is read in chunks of W consecutive rays; a
+/// chunk whose rays share their direction signs (primary and shadow rays, mostly) is traced
+/// where it lies (ChunkTracer), and the indices of the rays of the other chunks, once most
+/// chunks are such, of all the rest, go to trace_mixed(indices, tracer) at the end.
+template <class L, class Out, class PacketFn, class SingleFn, class MixedFn>
+void trace_in_packets(std::span<const Ray> rays, std::span<Out> answers,
+                      std::span<const BBox> boxes, Out miss, PacketFn&& trace_packet,
+                      SingleFn&& trace_single, MixedFn&& trace_mixed) {
+  constexpr int W = L::kWidth;
+  ChunkTracer<L, Out, std::remove_reference_t<PacketFn>, std::remove_reference_t<SingleFn>> tracer(
+      rays, boxes, miss, trace_packet, trace_single);
+  thread_local std::vector<std::uint32_t> mixed;
   mixed.clear();
-  // Once most chunks have mixed signs the batch is incoherent: sort the rest unread.
+  const auto add_mixed = [&](std::size_t first, int count) {
+    for (int k = 0; k < count; ++k) mixed.push_back(std::uint32_t(first) + std::uint32_t(k));
+  };
+  // Once most chunks have mixed signs the batch is incoherent: set the rest aside unread.
   std::size_t chunks = 0, mixed_chunks = 0;
   for (std::size_t first = 0; first < rays.size(); first += W) {
     const int count = int(std::min<std::size_t>(W, rays.size() - first));
     ++chunks;
     if (mixed_chunks >= 2 && 2 * mixed_chunks > chunks) {
-      mixed.add(rays, first, std::size_t(count));
+      add_mixed(first, count);
       continue;
     }
     std::uint32_t index[W];
     for (int lane = 0; lane < W; ++lane) index[lane] = std::uint32_t(first) + std::uint32_t(lane);
     const GatheredRays<L> gathered(rays, index, count);
     if (gathered.one_octant()) {
-      trace_chunk(gathered, index, count);
-      std::copy_n(lane_answers, count, answers.begin() + std::ptrdiff_t(first));
+      tracer.trace(gathered, index, count);
+      std::copy_n(tracer.answers(), count, answers.begin() + std::ptrdiff_t(first));
     } else {
       ++mixed_chunks;
-      mixed.add(rays, first, std::size_t(count));
+      add_mixed(first, count);
     }
   }
+  if (!mixed.empty()) trace_mixed(std::span<const std::uint32_t>(mixed), tracer);
+}
 
-  const std::span<const std::uint32_t> sorted = mixed.sort();
+/// trace_mixed for nearest hits: the rays in packets of one direction octant each.
+template <class L, class Out, class Tracer>
+void trace_by_octant(std::span<const Ray> rays, std::span<Out> answers,
+                     std::span<const std::uint32_t> mixed, Tracer& tracer) {
+  constexpr auto W = std::uint32_t(L::kWidth);
+  thread_local OctantOrder<L> order;
+  const std::span<const std::uint32_t> sorted = order.sort(rays, mixed);
   for (std::size_t octant = 0; octant < 8; ++octant)
-    for (std::uint32_t first = mixed.runs()[octant]; first < mixed.runs()[octant + 1]; first += W) {
-      const int count = int(std::min<std::uint32_t>(W, mixed.runs()[octant + 1] - first));
+    for (std::uint32_t first = order.runs()[octant]; first < order.runs()[octant + 1]; first += W) {
+      const int count = int(std::min(W, order.runs()[octant + 1] - first));
       const std::uint32_t* index = sorted.data() + first;
-      trace_chunk(GatheredRays<L>(rays, index, count), index, count);
-      for (int lane = 0; lane < count; ++lane) answers[index[lane]] = lane_answers[lane];
+      tracer.trace(GatheredRays<L>(rays, index, count), index, count);
+      for (int lane = 0; lane < count; ++lane) answers[index[lane]] = tracer.answers()[lane];
     }
 }
 
@@ -783,7 +836,10 @@ void intersect_packets(const Nodes& nodes, const BBox& bounds, const Triangles& 
       [&](const PacketRays<L>& chunk, LaneBits lanes, Hit* out) {
         trace_nearest<L>(chunk, lanes, out, tree);
       },
-      [&](const Ray& ray) { return intersect_triangles(nodes, bounds, triangles, ray); });
+      [&](const Ray& ray) { return intersect_triangles(nodes, bounds, triangles, ray); },
+      [&](std::span<const std::uint32_t> mixed, auto& tracer) {
+        trace_by_octant<L>(rays, hits, mixed, tracer);
+      });
 }
 
 /// intersect_after_still (still_part.hpp) over a batch, in packets where the rays allow: each
@@ -800,40 +856,9 @@ void intersect_packets(const StillPart& still, const Nodes& nodes, const BBox& b
       [&](const PacketRays<L>& chunk, LaneBits lanes, Hit* out) {
         trace_nearest<L>(chunk, lanes, out, first, second);
       },
-      [&](const Ray& ray) { return intersect_after_still(still, nodes, bounds, triangles, ray); });
-}
-
-/// occluded_triangles over a batch, in packets where the rays allow.
-template <class L, class Nodes, class Triangles>
-void occluded_packets(const Nodes& nodes, const BBox& bounds, const Triangles& triangles,
-                      std::span<const Ray> rays, std::span<std::uint8_t> occluded) {
-  const TreePart<Nodes, Triangles> tree{nodes, triangles};
-  trace_in_packets<L>(
-      rays, occluded, std::span(&bounds, 1), std::uint8_t{0},
-      [&](const PacketRays<L>& chunk, LaneBits lanes, std::uint8_t* out) {
-        trace_any<L>(chunk, lanes, out, tree);
-      },
-      [&](const Ray& ray) {
-        return std::uint8_t(occluded_triangles(nodes, bounds, triangles, ray) ? 1 : 0);
-      });
-}
-
-/// occluded_after_still (still_part.hpp) over a batch, in packets where the rays allow: the
-/// lanes that the still tree leaves open go on to the given one.
-template <class L, class Nodes, class Triangles>
-void occluded_packets(const StillPart& still, const Nodes& nodes, const BBox& bounds,
-                      const Triangles& triangles, std::span<const Ray> rays,
-                      std::span<std::uint8_t> occluded) {
-  const TreePart<BihTree, GatheredTriangles> first{still.tree, still.triangles};
-  const TreePart<Nodes, Triangles> second{nodes, triangles};
-  const BBox boxes[] = {still.tree.bounds, bounds};
-  trace_in_packets<L>(
-      rays, occluded, boxes, std::uint8_t{0},
-      [&](const PacketRays<L>& chunk, LaneBits lanes, std::uint8_t* out) {
-        trace_any<L>(chunk, lanes, out, first, second);
-      },
-      [&](const Ray& ray) {
-        return std::uint8_t(occluded_after_still(still, nodes, bounds, triangles, ray) ? 1 : 0);
+      [&](const Ray& ray) { return intersect_after_still(still, nodes, bounds, triangles, ray); },
+      [&](std::span<const std::uint32_t> mixed, auto& tracer) {
+        trace_by_octant<L>(rays, hits, mixed, tracer);
       });
 }
 
