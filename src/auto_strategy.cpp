@@ -185,8 +185,17 @@ void record_auto_frame(AutoEstimates& estimates, AutoChoice served, const FrameM
   const bool smoothed = consecutive && !resized;
   // A frame without batch rays says nothing of the cost per ray.
   if (frame.rays > 0) {
-    update(inner.ms_per_ray, frame.trace_ms / double(frame.rays), smoothed);
-    ++inner.frames_measured;
+    const double ms_per_ray = frame.trace_ms / double(frame.rays);
+    const bool far_above =
+        smoothed && inner.ms_per_ray && ms_per_ray > kAutoHiccupFactor * *inner.ms_per_ray;
+    if (far_above && !inner.hiccup) {
+      inner.hiccup = true;
+    } else {
+      // The second of two such frames in a row: the view has changed, take it whole.
+      update(inner.ms_per_ray, ms_per_ray, smoothed && !far_above);
+      inner.hiccup = false;
+      ++inner.frames_measured;
+    }
   }
   update(inner.prepare_ms, frame.prepare_ms, smoothed);
   if (resized)

@@ -423,14 +423,43 @@ TEST(AutoDecision, RecordingSmoothsConsecutiveFramesAndReplacesStaleCosts) {
   EXPECT_EQ(precomputed.frames_idle, 1u);
 }
 
+TEST(AutoDecision, RecordingLeavesOutALoneFrameFarDearerThanTheAverage) {
+  AutoEstimates e;
+  const InnerEstimate& eager = e[AutoChoice::kEager];
+  record_auto_frame(e, AutoChoice::kEager, {1000, 1.0, 4.0});
+  record_auto_frame(e, AutoChoice::kEager, {1000, 1.0, 4.0});
+  // A stalled frame: the cost per ray stays; the prepare, which may truly vary (a refit's
+  // rebuild), is averaged in as ever.
+  record_auto_frame(e, AutoChoice::kEager, {1000, 10.0, 8.0});
+  EXPECT_DOUBLE_EQ(*eager.ms_per_ray, 1e-3);
+  EXPECT_TRUE(eager.hiccup);
+  EXPECT_EQ(eager.frames_measured, 2u);
+  EXPECT_DOUBLE_EQ(*eager.prepare_ms, 4.0 + kAutoSmoothing * (8.0 - 4.0));
+  // Back to normal: averaged in again.
+  record_auto_frame(e, AutoChoice::kEager, {1000, 1.8, 4.0});
+  EXPECT_DOUBLE_EQ(*eager.ms_per_ray, 1e-3 + kAutoSmoothing * (1.8e-3 - 1e-3));
+  EXPECT_FALSE(eager.hiccup);
+  // Two in a row: the view has changed, and the second replaces the figure.
+  const double before = *eager.ms_per_ray;
+  record_auto_frame(e, AutoChoice::kEager, {1000, 5.0, 4.0});
+  EXPECT_DOUBLE_EQ(*eager.ms_per_ray, before);
+  record_auto_frame(e, AutoChoice::kEager, {1000, 6.0, 4.0});
+  EXPECT_DOUBLE_EQ(*eager.ms_per_ray, 6e-3);
+  EXPECT_FALSE(eager.hiccup);
+  // A strategy back from idling takes its frame whole, however dear.
+  record_auto_frame(e, AutoChoice::kRefit, {1000, 1.0, 1.0});
+  record_auto_frame(e, AutoChoice::kEager, {1000, 60.0, 4.0});
+  EXPECT_DOUBLE_EQ(*eager.ms_per_ray, 6e-2);
+}
+
 TEST(AutoDecision, AnIdleStrategyFollowsTheCostOfTheOneThatTookOver) {
   AutoEstimates e;
   record_auto_frame(e, AutoChoice::kEager, {1000, 1.0, 5.0});        // 1e-3 ms per ray
   record_auto_frame(e, AutoChoice::kPrecomputed, {1000, 2.0, 0.0});  // 2e-3, taking over
   EXPECT_DOUBLE_EQ(*predicted_ms_per_ray(e, AutoChoice::kEager), 1e-3);
   // The view comes closer: precomputed's rays grow dearer, and eager's are predicted to.
-  record_auto_frame(e, AutoChoice::kPrecomputed, {1000, 6.0, 0.0});
-  const double now = 2e-3 + kAutoSmoothing * (6e-3 - 2e-3);
+  record_auto_frame(e, AutoChoice::kPrecomputed, {1000, 3.0, 0.0});
+  const double now = 2e-3 + kAutoSmoothing * (3e-3 - 2e-3);
   EXPECT_DOUBLE_EQ(*predicted_ms_per_ray(e, AutoChoice::kPrecomputed), now);
   EXPECT_DOUBLE_EQ(*predicted_ms_per_ray(e, AutoChoice::kEager), 1e-3 * now / 2e-3);
   // Serving again, eager is its own measurement; precomputed now follows eager.
@@ -541,6 +570,31 @@ TEST(AutoDecision, FrameLoopNoticesALoserBecomingCheaper) {
   EXPECT_LE(std::size_t(switched - after.served.begin()), kAutoRemeasureFrames + 1);
   expect_only_remeasurements(std::vector(switched, after.served.end()), AutoChoice::kPrecomputed,
                              "after");
+}
+
+TEST(AutoDecision, FrameLoopRidesOutAStalledFrameAndFollowsARealChange) {
+  // Roughly the hand at 200x200: the pair trees' 0.72 ms frame against refit's 1.05. At frame
+  // kStall one frame of theirs is measured ten times as dear (a preempted thread); from
+  // kChange on they truly cost three times as much.
+  constexpr std::size_t kStall = 40, kChange = 120, kFrames = 160;
+  constexpr AllCosts kHand = {{{0.0, 1.8e-5}, {0.25, 2.0e-5}, {0.12, 2.7e-5}, {0.46, 1.6e-5}}};
+  std::vector<TrueFrame> frames(kFrames, TrueFrame{40'000, kHand});
+  for (std::size_t f = kChange; f < kFrames; ++f) frames[f].costs[0].ms_per_ray *= 3.0;
+  AutoEstimates estimates;
+  play(frames, estimates, 0, kStall);
+  FrameMeasurement stalled = frames[kStall].measure(AutoChoice::kPrecomputed);
+  stalled.trace_ms *= 10.0;
+  ASSERT_EQ(choose_auto_strategy(estimates), AutoChoice::kPrecomputed);
+  record_auto_frame(estimates, AutoChoice::kPrecomputed, stalled);
+  const Playback after_stall = play(frames, estimates, kStall + 1, kChange);
+  expect_only_remeasurements(after_stall.served, AutoChoice::kPrecomputed, "after the stall");
+  EXPECT_LE(after_stall.cost_ms, 1.02 * after_stall.oracle_ms);
+  // The real change shows in two of its frames (a re-measurement may come between them), and
+  // refit takes over.
+  const Playback changed = play(frames, estimates, kChange, kFrames);
+  expect_only_remeasurements(std::vector(changed.served.begin() + 4, changed.served.end()),
+                             AutoChoice::kRefit, "after the change");
+  EXPECT_LE(changed.cost_ms, 1.1 * changed.oracle_ms);
 }
 
 TEST(AutoDecision, FrameLoopFollowsAFlyThroughBetterThanAnyFixedStrategy) {
