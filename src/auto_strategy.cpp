@@ -167,6 +167,7 @@ std::string describe(const AutoDecision& decision) {
 void record_auto_frame(AutoEstimates& estimates, AutoChoice served, const FrameMeasurement& frame) {
   InnerEstimate& inner = estimates[served];
   const bool consecutive = inner.frames_idle == 0;
+  const std::optional<double> expected_ms_per_ray = predicted_ms_per_ray(estimates, served);
   std::optional<AutoChoice> previous;
   for (const AutoChoice c : kAutoChoices) {
     InnerEstimate& other = estimates[c];
@@ -187,8 +188,11 @@ void record_auto_frame(AutoEstimates& estimates, AutoChoice served, const FrameM
   if (frame.rays > 0) {
     const double ms_per_ray = frame.trace_ms / double(frame.rays);
     const bool far_above =
-        smoothed && inner.ms_per_ray && ms_per_ray > kAutoHiccupFactor * *inner.ms_per_ray;
+        !resized && expected_ms_per_ray && ms_per_ray > kAutoHiccupFactor * *expected_ms_per_ray;
     if (far_above && !inner.hiccup) {
+      // Left out: the figure stays what was expected (for one back from idling, its old one as
+      // scaled while it idled).
+      inner.ms_per_ray = expected_ms_per_ray;
       inner.hiccup = true;
     } else {
       // The second of two such frames in a row: the view has changed, take it whole.

@@ -416,9 +416,11 @@ TEST(AutoDecision, RecordingSmoothsConsecutiveFramesAndReplacesStaleCosts) {
   EXPECT_DOUBLE_EQ(*precomputed.ms_per_ray, 4e-3 + kAutoSmoothing * (2e-3 - 4e-3));
   EXPECT_EQ(precomputed.frames_measured, 2u);
 
-  // Back from idling: the new view's costs replace the old ones.
-  record_auto_frame(e, AutoChoice::kEager, {4000, 20.0, 3.0});
-  EXPECT_DOUBLE_EQ(*eager.ms_per_ray, 5e-3);
+  // Back from idling: the new view's costs replace the old ones (here within
+  // kAutoHiccupFactor of the prediction; the next test has a dearer one).
+  const double expected = *predicted_ms_per_ray(e, AutoChoice::kEager);
+  record_auto_frame(e, AutoChoice::kEager, {4000, 4000.0 * 1.5 * expected, 3.0});
+  EXPECT_DOUBLE_EQ(*eager.ms_per_ray, 1.5 * expected);
   EXPECT_DOUBLE_EQ(*eager.prepare_ms, 3.0);
   EXPECT_EQ(precomputed.frames_idle, 1u);
 }
@@ -446,10 +448,19 @@ TEST(AutoDecision, RecordingLeavesOutALoneFrameFarDearerThanTheAverage) {
   record_auto_frame(e, AutoChoice::kEager, {1000, 6.0, 4.0});
   EXPECT_DOUBLE_EQ(*eager.ms_per_ray, 6e-3);
   EXPECT_FALSE(eager.hiccup);
-  // A strategy back from idling takes its frame whole, however dear.
+  // Back from idling, a frame dearer than predicted is left out once too, and the figure is the
+  // prediction (its old one, scaled by refit's change while it idled: none here); a frame
+  // cheaper than predicted, or the next dearer one, is taken whole.
+  record_auto_frame(e, AutoChoice::kRefit, {1000, 1.0, 1.0});
+  record_auto_frame(e, AutoChoice::kEager, {1000, 60.0, 4.0});
+  EXPECT_DOUBLE_EQ(*eager.ms_per_ray, 6e-3);
+  EXPECT_TRUE(eager.hiccup);
   record_auto_frame(e, AutoChoice::kRefit, {1000, 1.0, 1.0});
   record_auto_frame(e, AutoChoice::kEager, {1000, 60.0, 4.0});
   EXPECT_DOUBLE_EQ(*eager.ms_per_ray, 6e-2);
+  record_auto_frame(e, AutoChoice::kRefit, {1000, 1.0, 1.0});
+  record_auto_frame(e, AutoChoice::kEager, {1000, 2.0, 4.0});
+  EXPECT_DOUBLE_EQ(*eager.ms_per_ray, 2e-3);
 }
 
 TEST(AutoDecision, AnIdleStrategyFollowsTheCostOfTheOneThatTookOver) {

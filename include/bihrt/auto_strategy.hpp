@@ -83,13 +83,14 @@ inline constexpr double kAutoRaysChange = 2.0;
 /// A strategy back from idling takes its new sample whole (record_auto_frame()).
 inline constexpr double kAutoSmoothing = 0.25;
 
-/// A serving strategy's frame whose cost per ray exceeds this many times its average is taken
-/// for a hiccup (a preempted thread, a busy core) and left out of the average; a second such
-/// frame in a row is a change of view, and its cost replaces the average. Averaged in, one
-/// frame of a 0.5 ms playback stalled for 5 ms had made the best strategy look 3x as dear,
-/// and handed the rest of the playback to a loser (the hand at 200x200: auto 961 fps against
+/// A frame whose cost per ray exceeds this many times the one predicted for it is taken for a
+/// hiccup (a preempted thread, a busy core) and left out; the next such frame of the same
+/// strategy is a change of view, and its cost replaces the figure. Averaged in, one frame of a
+/// 0.5 ms playback stalled for 5 ms had made the best strategy look 3x as dear, and handed the
+/// rest of the playback to a loser (the hand at 200x200: auto 961 fps against
 /// precomputed-sah's 1382, refit's 954), since a loser that dear waits
-/// kAutoMaxRemeasureFrames to be measured again.
+/// kAutoMaxRemeasureFrames to be measured again. The same holds for the best's frame right
+/// after a loser's re-measurement, which replaces its figure rather than averaging in.
 inline constexpr double kAutoHiccupFactor = 2.0;
 
 /// frames_idle of a strategy that has never served.
@@ -101,7 +102,7 @@ struct InnerEstimate {
   std::optional<double> prepare_ms;  ///< its prepare(T), smoothed; empty: unmeasured
   std::uint32_t frames_idle = kAutoNeverServed;  ///< frames since it last served (0: the last)
   std::uint32_t frames_measured = 0;             ///< frames whose rays it traced and timed
-  bool hiccup = false;  ///< its last frame's cost per ray was left out (kAutoHiccupFactor)
+  bool hiccup = false;  ///< its last measured frame's cost per ray was left out (kAutoHiccupFactor)
   /// The strategy that served right after it last did, and that one's cost per ray then: its
   /// change since scales ms_per_ray while this one idles.
   std::optional<AutoChoice> successor;
@@ -164,8 +165,8 @@ inline AutoChoice choose_auto_strategy(const AutoEstimates& estimates) {
 /// Folds the measurements of a frame that `served` served into `estimates`: averaged in if it
 /// also served the frame before, else replacing its old costs, which were measured on a view
 /// at least one frame old, so that a re-measurement can reverse the decision at once. A lone
-/// frame of a serving strategy's that traced kAutoHiccupFactor times dearer than its average
-/// leaves the average as it was.
+/// frame that traced kAutoHiccupFactor times dearer than predicted leaves the figure at the
+/// prediction.
 void record_auto_frame(AutoEstimates& estimates, AutoChoice served, const FrameMeasurement& frame);
 
 /// The strategy named "auto". Costs are measured on the batch calls only, which the renderer
