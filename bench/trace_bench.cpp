@@ -9,7 +9,10 @@
 //                  and batches of one tile;
 //   occlusion/...  one ambient occlusion ray per primary hit, as the renderer makes them (a
 //                  cosine-weighted direction, a tenth of the scene's diagonal long): the
-//                  incoherent rays, in batches of one tile's hits.
+//                  incoherent rays, in batches of one tile's hits;
+//   shadow/...     one shadow ray per primary hit that faces the key light, from just off the
+//                  surface to the light, as the renderer makes them (by the geometric normal):
+//                  coherent any-hit rays, in batches of one tile's.
 //
 // Each run checks what it timed: every ray's answer (the triangle hit, or whether the ray is
 // blocked) must equal the scalar path's, or the run fails; Embree's must equal eager's on all
@@ -22,6 +25,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "bench_check.hpp"
@@ -58,30 +62,43 @@ int image_side() {
 struct Scene {
   Animation animation;
   std::vector<Ray> rays;  // tile by tile, 4x4 blocks inside a tile, as the renderer orders them
-  std::vector<Ray> occlusion_rays;       // one per hit, in the primary rays' order
-  std::vector<std::size_t> tile_starts;  // of each tile's occlusion rays, and the end
+  /// Secondary rays from the primary hits, in the primary rays' order, in batches of a tile's.
+  struct AnyHitRays {
+    std::vector<Ray> rays;
+    std::vector<std::size_t> tile_starts;  // of each tile's rays, and the end
+  };
+  AnyHitRays occlusion;  // one per hit
+  AnyHitRays shadow;     // one per hit facing the key light
 };
 
-/// Camera rays of the whole image, in the renderer's order.
-std::vector<Ray> primary_rays(const Animation& animation, const std::string& name) {
+/// The camera of the bench: the animation framed as `bihrt bench` frames it.
+PinholeCamera bench_camera(const Animation& animation, const std::string& name) {
   const int size = image_side();
-  const auto camera = PinholeCamera::create(
+  auto camera = PinholeCamera::create(
       frame_bounds(animation.union_bounds(), 1.0f, find_builtin_animation(name)->view_distance),
       size, size);
   if (!camera) std::abort();
+  return std::move(camera).value();
+}
+
+/// Camera rays of the whole image, in the renderer's order.
+std::vector<Ray> primary_rays(const PinholeCamera& camera) {
+  const int size = image_side();
   std::vector<Ray> rays;
   for (int ty = 0; ty < size; ty += kTile)
     for (int tx = 0; tx < size; tx += kTile)
       for (int by = ty; by < ty + kTile; by += 4)
         for (int bx = tx; bx < tx + kTile; bx += 4)
           for (int y = by; y < by + 4; ++y)
-            for (int x = bx; x < bx + 4; ++x) rays.push_back(camera->primary_ray(x, y, kTime));
+            for (int x = bx; x < bx + 4; ++x) rays.push_back(camera.primary_ray(x, y, kTime));
   return rays;
 }
 
 /// One ambient occlusion ray per primary hit, made as Renderer makes them (around the
-/// geometric normal, turned to face the eye, from a point just above the surface).
-void add_occlusion_rays(Scene& scene) {
+/// geometric normal, turned to face the eye, from a point just above the surface), and a
+/// shadow ray from that point to the key light where the normal faces it.
+void add_secondary_rays(Scene& scene, const PinholeCamera& camera) {
+  const Vec3 key_light = key_light_of(camera);
   const Animation& animation = scene.animation;
   auto eager = make_strategy("eager", animation);
   if (!eager) std::abort();
@@ -94,7 +111,8 @@ void add_occlusion_rays(Scene& scene) {
   for (std::size_t first = 0; first < scene.rays.size(); first += kTileRays) {
     const std::span<const Ray> tile = std::span(scene.rays).subspan(first, kTileRays);
     (*eager)->intersect_batch(tile, hits);
-    scene.tile_starts.push_back(scene.occlusion_rays.size());
+    scene.occlusion.tile_starts.push_back(scene.occlusion.rays.size());
+    scene.shadow.tile_starts.push_back(scene.shadow.rays.size());
     for (std::size_t i = 0; i < tile.size(); ++i) {
       if (!hits[i].found()) continue;
       const Face& face = animation.faces()[hits[i].prim];
@@ -106,10 +124,14 @@ void add_occlusion_rays(Scene& scene) {
           tile[i].origin + hits[i].t * tile[i].direction + normal * (1e-4f * diagonal);
       const Vec3 direction =
           cosine_hemisphere(normal, hash_to_unit(pixel, 0, 0), hash_to_unit(pixel, 0, 1));
-      scene.occlusion_rays.push_back(Ray{origin, direction, 0.0f, 0.1f * diagonal, kTime});
+      scene.occlusion.rays.push_back(Ray{origin, direction, 0.0f, 0.1f * diagonal, kTime});
+      const Vec3 to_light = key_light - origin;
+      if (dot(to_light, normal) > 0.0f)
+        scene.shadow.rays.push_back(Ray{origin, to_light, 0.0f, 1.0f, kTime});
     }
   }
-  scene.tile_starts.push_back(scene.occlusion_rays.size());
+  scene.occlusion.tile_starts.push_back(scene.occlusion.rays.size());
+  scene.shadow.tile_starts.push_back(scene.shadow.rays.size());
 }
 
 const Scene& scene(const std::string& name) {
@@ -119,8 +141,9 @@ const Scene& scene(const std::string& name) {
   auto made = make_builtin_animation(name);
   if (!made) std::abort();
   slot = std::make_unique<Scene>(Scene{std::move(made).value(), {}, {}, {}});
-  slot->rays = primary_rays(slot->animation, name);
-  add_occlusion_rays(*slot);
+  const PinholeCamera camera = bench_camera(slot->animation, name);
+  slot->rays = primary_rays(camera);
+  add_secondary_rays(*slot, camera);
   return *slot;
 }
 
@@ -151,27 +174,39 @@ struct PrimaryWorkload final : Workload {
   std::vector<Hit> hits;
 };
 
-struct OcclusionWorkload final : Workload {
-  explicit OcclusionWorkload(const Scene& s) : scene(s), occluded(s.occlusion_rays.size()) {}
+struct AnyHitWorkload final : Workload {
+  explicit AnyHitWorkload(const Scene::AnyHitRays& r) : secondary(r), occluded(r.rays.size()) {}
   void run(const Strategy& strategy) override {
-    const std::span<const Ray> all(scene.occlusion_rays);
-    for (std::size_t tile = 0; tile + 1 < scene.tile_starts.size(); ++tile) {
-      const std::size_t first = scene.tile_starts[tile];
-      const std::size_t count = scene.tile_starts[tile + 1] - first;
+    const std::span<const Ray> all(secondary.rays);
+    const std::vector<std::size_t>& starts = secondary.tile_starts;
+    for (std::size_t tile = 0; tile + 1 < starts.size(); ++tile) {
+      const std::size_t first = starts[tile], count = starts[tile + 1] - first;
       strategy.occluded_batch(all.subspan(first, count), std::span(occluded).subspan(first, count));
     }
   }
   std::vector<std::uint32_t> answers() const override { return {occluded.begin(), occluded.end()}; }
-  std::span<const Ray> rays() const override { return scene.occlusion_rays; }
-  const Scene& scene;
+  std::span<const Ray> rays() const override { return secondary.rays; }
+  const Scene::AnyHitRays& secondary;
   std::vector<std::uint8_t> occluded;
 };
 
-enum class Query { kPrimary, kOcclusion };
+enum class Query { kPrimary, kOcclusion, kShadow };
+
+std::string_view query_name(Query query) {
+  switch (query) {
+    case Query::kPrimary:
+      return "trace";
+    case Query::kOcclusion:
+      return "occlusion";
+    case Query::kShadow:
+      break;
+  }
+  return "shadow";
+}
 
 std::unique_ptr<Workload> make_workload(Query query, const Scene& s) {
   if (query == Query::kPrimary) return std::make_unique<PrimaryWorkload>(s);
-  return std::make_unique<OcclusionWorkload>(s);
+  return std::make_unique<AnyHitWorkload>(query == Query::kOcclusion ? s.occlusion : s.shadow);
 }
 
 std::size_t count_differences(const std::vector<std::uint32_t>& a,
@@ -253,8 +288,8 @@ void trace(benchmark::State& state, Query query, const std::string& name,
 
 void register_one(Query query, std::string_view strategy, std::string_view path, Isa isa,
                   const std::string& name) {
-  const std::string label = std::string(query == Query::kPrimary ? "trace/" : "occlusion/") +
-                            std::string(strategy) + "/" + std::string(path) + "/" + name;
+  const std::string label = std::string(query_name(query)) + "/" + std::string(strategy) + "/" +
+                            std::string(path) + "/" + name;
   benchmark::RegisterBenchmark(
       label.c_str(), [=](benchmark::State& state) { trace(state, query, name, strategy, isa); })
       ->Unit(benchmark::kMillisecond)
@@ -265,7 +300,7 @@ void register_all() {
   const std::vector<std::string> names =
       smoke() ? std::vector<std::string>{"doll"}
               : std::vector<std::string>{"doll", "hand", "ben", "fairy"};
-  for (const Query query : {Query::kPrimary, Query::kOcclusion}) {
+  for (const Query query : {Query::kPrimary, Query::kOcclusion, Query::kShadow}) {
     for (const std::string_view strategy : {"eager", "lazy", "precomputed-sah"})
       for (const Isa isa : {Isa::kScalar, Isa::kAvx2, Isa::kAvx512})
         for (const std::string& name : names)

@@ -41,14 +41,14 @@ Result<void> validate(const RenderOptions& options) {
   return {};
 }
 
+}  // namespace
+
 // Above and behind the eye, so that the lit side faces the camera.
 Vec3 key_light_of(const PinholeCamera& camera) {
   const float view_distance = length(camera.spec().look_at - camera.spec().eye);
   return camera.spec().eye +
          (camera.up() * 0.6f - camera.forward() * 0.3f + camera.right() * 0.3f) * view_distance;
 }
-
-}  // namespace
 
 std::uint64_t pixel_checksum(std::uint32_t pixel, std::uint32_t prim) {
   return split_mix64((std::uint64_t{pixel} << 32) | prim);

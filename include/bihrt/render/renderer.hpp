@@ -74,6 +74,10 @@ struct TileShare {
   int count = 1;
 };
 
+/// The key light of a render through `camera`: above and behind the eye, the point shadow rays
+/// aim at.
+Vec3 key_light_of(const PinholeCamera& camera);
+
 /// One pixel's share of the checksum: a 64-bit mix of its index and its triangle (kNoPrim for
 /// a miss, so that a hit turning into a miss changes the sum too).
 std::uint64_t pixel_checksum(std::uint32_t pixel, std::uint32_t prim);
