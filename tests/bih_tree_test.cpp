@@ -161,6 +161,36 @@ TEST(BihTree, VerticesOutsideEveryTriangleDoNotWidenTheTree) {
   expect_one_tree(*stray, 0.5f);
 }
 
+TEST(BihTree, SahPassesOverAnAxisItsCentresSpreadOnlySubnormallyAlong) {
+  // Two triangles in the plane x = 0 and x = 1e-45 (their doubled centres a few subnormals
+  // apart on x, equal on y and z), and a third far up y. Bins over x would scale by 16 / 3e-45,
+  // which overflows, and bin the centre at the low end at 0 * infinity: NaN, converted to a bin
+  // index (undefined behaviour, which the sanitized run stops at). The x axis must be passed
+  // over: the root splits on y, and the first two share a leaf.
+  const std::vector<Vec3> vertices = {{0, 0, 0},      {0, 1, 0},      {0, 0, 1},
+                                      {1e-45f, 0, 0}, {1e-45f, 1, 0}, {1e-45f, 0, 1},
+                                      {0, 5, 0},      {0, 6, 0},      {0, 5, 1}};
+  const std::vector<Face> faces = {{0, 1, 2}, {3, 4, 5}, {6, 7, 8}};
+  ASSERT_GT(vertices[3].x, 0.0f) << "the subnormal must survive as a subnormal";
+  std::vector<PrimRef> refs;
+  make_prim_refs(faces, vertices, refs);
+  BihConfig sah;
+  sah.heuristic = SplitHeuristic::kSah;
+  sah.sah_max_leaf_size = 1;
+  BihTree tree;
+  build_bih(refs, sah, tree);
+  const BihNode& root = tree.node(0);
+  ASSERT_FALSE(root.is_leaf());
+  EXPECT_EQ(root.axis(), 1);
+  std::vector<std::uint32_t> leaf_sizes;
+  for (const std::uint32_t child : {root.left_child(), root.right_child()}) {
+    ASSERT_TRUE(tree.node(child).is_leaf());
+    leaf_sizes.push_back(tree.node(child).prim_count());
+  }
+  std::sort(leaf_sizes.begin(), leaf_sizes.end());
+  EXPECT_EQ(leaf_sizes, (std::vector<std::uint32_t>{1, 2}));
+}
+
 /// For every inner node, the box of each child's triangles, checked against its clip plane:
 /// the invariant that makes a BIH correct, tested directly on a refitted tree.
 BBox expect_planes_bound_children(const BihTree& tree, std::span<const TriangleVertices> leaves,

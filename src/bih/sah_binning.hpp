@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <span>
 
@@ -30,12 +31,15 @@ struct CentreBins {
 };
 
 /// The bins of config.sah_bins over `centers` (center_bounds()) along `axis`, or nothing
-/// (count 0) when the centres do not spread along it.
+/// (count 0) when the centres do not spread along it, or spread so little (a few subnormals)
+/// that the bins' scale overflows: a centre at `lo` would then bin at 0 * infinity.
 inline CentreBins centre_bins(const BBox& centers, int axis, const BihConfig& config) {
   const float lo = centers.min[axis], extent = centers.max[axis] - lo;
   if (!(extent > 0.0f)) return {};
   const std::uint32_t bins = std::clamp(config.sah_bins, 2u, kMaxSahBins);
-  return {axis, lo, float(bins) / extent, bins};
+  const float scale = float(bins) / extent;
+  if (!std::isfinite(scale)) return {};
+  return {axis, lo, scale, bins};
 }
 
 /// Bounds of the doubled centres of the task's refs.
