@@ -41,6 +41,34 @@ struct StreamLanes {
   F origin[3], shear[3], tmin;
 };
 
+/// Where the lanes `mask` go at an inner node, each its own way: into which children, and with
+/// which segments, clipped as traverse_bih clips them (moving up the axis a ray leaves the left
+/// child at t_left and enters the right one at t_right; moving down it is the other way round).
+template <class L>
+struct ChildSegments {
+  using F = typename L::Float;
+  using M = typename L::Mask;
+  M to_left, to_right;
+  F left_near, left_far, right_near, right_far;
+
+  /// `origin` and `inv_dir`: the lanes' rays on the node's axis; `down`: the lanes whose ray
+  /// runs down it.
+  ChildSegments(const BihNode& node, F origin, F inv_dir, M down, F tnear, F tfar, M mask) {
+    const F t_left = L::mul(L::sub(L::broadcast(node.clip_left()), origin), inv_dir);
+    const F t_right = L::mul(L::sub(L::broadcast(node.clip_right()), origin), inv_dir);
+    const F near_end = widen_up<L>(L::min(L::select(down, t_right, t_left), tfar));
+    const F far_start = widen_down<L>(L::max(L::select(down, t_left, t_right), tnear));
+    const M visit_near = L::mask_and(mask, L::less_equal(tnear, near_end));
+    const M visit_far = L::mask_and(mask, L::less_equal(far_start, tfar));
+    to_left = L::mask_or(L::mask_and_not(visit_near, down), L::mask_and(visit_far, down));
+    to_right = L::mask_or(L::mask_and(visit_near, down), L::mask_and_not(visit_far, down));
+    left_near = L::select(down, far_start, tnear);
+    left_far = L::select(down, tfar, near_end);
+    right_near = L::select(down, tnear, far_start);
+    right_far = L::select(down, near_end, tfar);
+  }
+};
+
 template <class L>
 class OcclusionStream {
  public:
@@ -231,8 +259,6 @@ class OcclusionStream {
     reserve_entries(end_ + 2 * count + W);
     List left{end_, 0}, right{end_ + count + W, 0};
     const int axis = node.axis();
-    const F clip_left = L::broadcast(node.clip_left());
-    const F clip_right = L::broadcast(node.clip_right());
     const F zero = L::broadcast(0.0f), blocked_bound = L::broadcast(-kInfinity);
     for (std::uint32_t i = 0; i < count; i += W) {
       const I slots =
@@ -240,26 +266,13 @@ class OcclusionStream {
                         L::broadcast_int(0));
       const M present = L::mask_and(first_lanes(count - i),
                                     L::less(blocked_bound, L::gather(bound_.data(), slots)));
-      const F tnear = L::load_unaligned(&entry_near_[begin + i]);
-      const F tfar = L::load_unaligned(&entry_far_[begin + i]);
-      const F origin = L::gather(origin_[axis].data(), slots);
       const F inv_dir = L::gather(inv_dir_[axis].data(), slots);
-      const F t_left = L::mul(L::sub(clip_left, origin), inv_dir);
-      const F t_right = L::mul(L::sub(clip_right, origin), inv_dir);
-      // Moving up the axis a ray leaves the left child at t_left and enters the right one at
-      // t_right; moving down it is the other way round (traverse_bih).
-      const M down = L::less(inv_dir, zero);
-      const F near_end = widen_up<L>(L::min(L::select(down, t_right, t_left), tfar));
-      const F far_start = widen_down<L>(L::max(L::select(down, t_left, t_right), tnear));
-      const M visit_near = L::mask_and(present, L::less_equal(tnear, near_end));
-      const M visit_far = L::mask_and(present, L::less_equal(far_start, tfar));
-      const M to_left = L::mask_or(L::mask_and_not(visit_near, down), L::mask_and(visit_far, down));
-      const M to_right =
-          L::mask_or(L::mask_and(visit_near, down), L::mask_and_not(visit_far, down));
-      left.count += append(left.begin + left.count, to_left, slots,
-                           L::select(down, far_start, tnear), L::select(down, tfar, near_end));
-      right.count += append(right.begin + right.count, to_right, slots,
-                            L::select(down, tnear, far_start), L::select(down, near_end, tfar));
+      const ChildSegments<L> to(node, L::gather(origin_[axis].data(), slots), inv_dir,
+                                L::less(inv_dir, zero), L::load_unaligned(&entry_near_[begin + i]),
+                                L::load_unaligned(&entry_far_[begin + i]), present);
+      left.count += append(left.begin + left.count, to.to_left, slots, to.left_near, to.left_far);
+      right.count +=
+          append(right.begin + right.count, to.to_right, slots, to.right_near, to.right_far);
     }
     end_ = right.begin + right.count;
     return {left, right};
@@ -300,17 +313,19 @@ class OcclusionStream {
 
   // The lanes of `lanes` (rays slot[lane]) whose rays hit one of the triangles first .. first +
   // count: triangle by triangle against the lanes, or, where few lanes reach a leaf of many
-  // triangles, ray by ray against the triangles in lanes (as cheaper_ray_by_ray decides for a
-  // packet).
+  // triangles, ray by ray against the triangles in lanes (cheaper_ray_by_ray decides, as for
+  // a packet).
   template <class Triangles>
   M lanes_blocked(const LaneChunk& chunk, const std::uint32_t* slot, M lanes,
                   const Triangles& triangles, std::uint32_t first, std::uint32_t count) const {
-    std::uint32_t axes = 0;
-    for (const M& axis_lanes : chunk.by_axis)
-      axes += L::any(L::mask_and(lanes, axis_lanes)) ? 1 : 0;
-    const auto rays = std::uint32_t(std::popcount(L::bits(lanes)));
-    if (count >= kRayByRayMinTriangles && 2 * rays * ((count + W - 1) / W) < count * axes)
-      return lanes_blocked_ray_by_ray(slot, L::bits(lanes), triangles, first, count);
+    if (cheaper_ray_by_ray<L>(chunk.by_axis, lanes, count)) {
+      const auto ray_hits = [&](int lane, const LeafLanes<L>& leaf) {
+        const float* record = &record_[8 * std::size_t(slot[lane])];
+        return ray_hits_leaf<L>(RayInLanes<L>(record, record + 3, record[6]),
+                                L::broadcast(bound_[slot[lane]]), shear_axis(slot[lane]), leaf);
+      };
+      return L::from_bits(lanes_hitting_leaf<L>(L::bits(lanes), triangles, first, count, ray_hits));
+    }
     M open = lanes, blocked = L::from_bits(0);
     const auto test = [&]<int kZ>(const LeafTriangle& tri) {
       const M group = L::mask_and(open, chunk.by_axis[kZ]);
@@ -328,33 +343,9 @@ class OcclusionStream {
     return blocked;
   }
 
-  template <class Triangles>
-  M lanes_blocked_ray_by_ray(const std::uint32_t* slot, LaneBits open, const Triangles& triangles,
-                             std::uint32_t first, std::uint32_t count) const {
-    LaneBits blocked = 0;
-    for (std::uint32_t done = 0; done < count && open != 0; done += W) {
-      const LeafLanes<L> leaf(triangles, first + done,
-                              int(std::min<std::uint32_t>(W, count - done)));
-      for (LaneBits rest = open; rest != 0; rest &= rest - 1) {
-        const int lane = std::countr_zero(rest);
-        if (ray_blocked(slot[lane], leaf)) blocked |= LaneBits(1) << lane;
-      }
-      open &= ~blocked;
-    }
-    return L::from_bits(blocked);
-  }
-
-  // Whether the ray of `slot` hits one of the leaf's triangles in lanes.
-  bool ray_blocked(std::uint32_t slot, const LeafLanes<L>& leaf) const {
-    const float* record = &record_[8 * std::size_t(slot)];
-    const RayInLanes<L> ray(record, record + 3, record[6]);
-    const F bound = L::broadcast(bound_[slot]);
-    const auto hits = [&]<int kZ>() {
-      return L::any(TriangleLanes<L, kZ>(ray, leaf, leaf.present, bound).hit);
-    };
-    if (slot < axis_end_[0]) return hits.template operator()<0>();
-    if (slot < axis_end_[1]) return hits.template operator()<1>();
-    return hits.template operator()<2>();
+  // The axis the watertight shear of the ray in `slot` maps to z.
+  int shear_axis(std::uint32_t slot) const {
+    return slot < axis_end_[0] ? 0 : slot < axis_end_[1] ? 1 : 2;
   }
 
   void mark_blocked(const std::uint32_t* slot, M blocked, std::span<std::uint8_t> occluded) {
@@ -408,31 +399,22 @@ class OcclusionStream {
       bool reached_leaf = true;
       while (!node.is_leaf()) {
         const int axis = node.axis();
-        const F origin = chunk.rays.origin[axis];
-        const F t_left = L::mul(L::sub(L::broadcast(node.clip_left()), origin), inv_dir[axis]);
-        const F t_right = L::mul(L::sub(L::broadcast(node.clip_right()), origin), inv_dir[axis]);
-        const M d = down[axis];
-        const F near_end = widen_up<L>(L::min(L::select(d, t_right, t_left), tfar));
-        const F far_start = widen_down<L>(L::max(L::select(d, t_left, t_right), tnear));
-        const M visit_near = L::mask_and(mask, L::less_equal(tnear, near_end));
-        const M visit_far = L::mask_and(mask, L::less_equal(far_start, tfar));
-        const M to_left = L::mask_or(L::mask_and_not(visit_near, d), L::mask_and(visit_far, d));
-        const M to_right = L::mask_or(L::mask_and(visit_near, d), L::mask_and_not(visit_far, d));
-        if (L::any(to_left)) {
-          if (L::any(to_right)) {
+        const ChildSegments<L> to(node, chunk.rays.origin[axis], inv_dir[axis], down[axis], tnear,
+                                  tfar, mask);
+        if (L::any(to.to_left)) {
+          if (L::any(to.to_right)) {
             assert(top < int(kMaxTraversalDepth));
-            stack[top++] = {L::select(d, tnear, far_start), L::select(d, near_end, tfar), to_right,
-                            node.right_child()};
+            stack[top++] = {to.right_near, to.right_far, to.to_right, node.right_child()};
           }
           index = node.left_child();
-          tnear = L::select(d, far_start, tnear);
-          tfar = L::select(d, tfar, near_end);
-          mask = to_left;
-        } else if (L::any(to_right)) {
+          tnear = to.left_near;
+          tfar = to.left_far;
+          mask = to.to_left;
+        } else if (L::any(to.to_right)) {
           index = node.right_child();
-          tnear = L::select(d, tnear, far_start);
-          tfar = L::select(d, near_end, tfar);
-          mask = to_right;
+          tnear = to.right_near;
+          tfar = to.right_far;
+          mask = to.to_right;
         } else {
           reached_leaf = false;  // every lane passes through the gap between the children
           break;

@@ -470,36 +470,36 @@ void for_each_shear_axis(const Packet<L>& packet, typename L::Mask mask, Body&& 
   if (L::any(z)) body.template operator()<2>(z);
 }
 
-/// Whether the ray of lane `lane` hits one of `leaf`'s triangles in (tmin, tmax).
+/// Whether `ray`, whose watertight shear maps axis `shear_axis` to z, hits one of `leaf`'s
+/// triangles in (tmin, bound).
 template <class L>
-bool lane_hits_leaf(const PacketRays<L>& rays, int lane, const LeafLanes<L>& leaf) {
-  const RayInLanes<L> ray(rays, lane);
-  const typename L::Float bound = L::broadcast(rays.tmax[lane]);
+bool ray_hits_leaf(const RayInLanes<L>& ray, typename L::Float bound, int shear_axis,
+                   const LeafLanes<L>& leaf) {
   const auto hits = [&]<int kZ>() {
     return L::any(TriangleLanes<L, kZ>(ray, leaf, leaf.present, bound).hit);
   };
-  if ((rays.shear_lanes[0] >> lane) & 1u) return hits.template operator()<0>();
-  if ((rays.shear_lanes[1] >> lane) & 1u) return hits.template operator()<1>();
+  if (shear_axis == 0) return hits.template operator()<0>();
+  if (shear_axis == 1) return hits.template operator()<1>();
   return hits.template operator()<2>();
 }
 
-/// The lanes of `lanes` whose rays hit one of the leaf's triangles first .. first + count in
-/// (tmin, tmax), found ray by ray, each ray against up to W of the triangles at once.
-template <class L, class Triangles>
-typename L::Mask lanes_hitting_leaf(const PacketRays<L>& rays, typename L::Mask lanes,
-                                    const Triangles& triangles, std::uint32_t first,
-                                    std::uint32_t count) {
+/// The lanes of `open` whose rays hit one of the leaf's triangles first .. first + count,
+/// found ray by ray: ray_hits(lane, leaf) tests the lane's ray against a LeafLanes of up to W
+/// of the triangles at once.
+template <class L, class Triangles, class RayHits>
+LaneBits lanes_hitting_leaf(LaneBits open, const Triangles& triangles, std::uint32_t first,
+                            std::uint32_t count, RayHits&& ray_hits) {
   constexpr auto W = std::uint32_t(L::kWidth);
-  LaneBits open = L::bits(lanes), hit = 0;
+  LaneBits hit = 0;
   for (std::uint32_t done = 0; done < count && open != 0; done += W) {
     const LeafLanes<L> leaf(triangles, first + done, int(std::min(W, count - done)));
     for (LaneBits rest = open; rest != 0; rest &= rest - 1) {
       const int lane = std::countr_zero(rest);
-      if (lane_hits_leaf<L>(rays, lane, leaf)) hit |= LaneBits(1) << lane;
+      if (ray_hits(lane, leaf)) hit |= LaneBits(1) << lane;
     }
     open &= ~hit;
   }
-  return L::from_bits(hit);
+  return hit;
 }
 
 /// Leaves of fewer triangles than this are always tested triangle by triangle: a packet's
@@ -508,15 +508,17 @@ typename L::Mask lanes_hitting_leaf(const PacketRays<L>& rays, typename L::Mask 
 /// (`trace_bench`'s occlusion rays on eager trees, 200x200 and 800x800).
 inline constexpr std::uint32_t kRayByRayMinTriangles = 5;
 
-/// Whether the lanes `lanes` of a packet test a leaf of `count` triangles in fewer steps ray
-/// by ray (each ray against up to W triangles at once, after one pass that puts the triangles
-/// in lanes) than triangle by triangle (each against all the lanes, once per shear axis they
-/// use): where the packet's lanes have parted, one or two of them reach a leaf.
+/// Whether the lanes `lanes` test a leaf of `count` triangles in fewer steps ray by ray (each
+/// ray against up to W triangles at once, after one pass that puts the triangles in lanes)
+/// than triangle by triangle (each against all the lanes, once per shear axis they use, of the
+/// lanes of axis k in shear_lanes[k]): where a packet's lanes have parted, one or two of them
+/// reach a leaf.
 template <class L>
-bool cheaper_ray_by_ray(const Packet<L>& packet, typename L::Mask lanes, std::uint32_t count) {
+bool cheaper_ray_by_ray(const typename L::Mask (&shear_lanes)[3], typename L::Mask lanes,
+                        std::uint32_t count) {
   if (count < kRayByRayMinTriangles) return false;
   std::uint32_t axes = 0;
-  for (const typename L::Mask& axis_lanes : packet.shear_lanes)
+  for (const typename L::Mask& axis_lanes : shear_lanes)
     axes += L::any(L::mask_and(lanes, axis_lanes)) ? 1 : 0;
   const auto rays = std::uint32_t(std::popcount(L::bits(lanes)));
   const std::uint32_t chunks = (count + L::kWidth - 1) / L::kWidth;
@@ -649,9 +651,17 @@ void trace_any(const PacketRays<L>& rays, LaneBits lanes, std::uint8_t* occluded
         part.nodes, packet, entry.lanes, entry.tnear, entry.tfar, tmax, live,
         [&](std::uint32_t first, std::uint32_t count, M mask) {
           const M reaching = L::mask_and(mask, live);
-          if (cheaper_ray_by_ray<L>(packet, reaching, count)) {
+          if (cheaper_ray_by_ray<L>(packet.shear_lanes, reaching, count)) {
+            const auto ray_hits = [&](int lane, const LeafLanes<L>& leaf) {
+              const int axis = (rays.shear_lanes[0] >> lane) & 1u   ? 0
+                               : (rays.shear_lanes[1] >> lane) & 1u ? 1
+                                                                    : 2;
+              return ray_hits_leaf<L>(RayInLanes<L>(rays, lane), L::broadcast(rays.tmax[lane]),
+                                      axis, leaf);
+            };
             live = L::mask_and_not(
-                live, lanes_hitting_leaf<L>(rays, reaching, part.triangles, first, count));
+                live, L::from_bits(lanes_hitting_leaf<L>(L::bits(reaching), part.triangles, first,
+                                                         count, ray_hits)));
             return !L::any(live);
           }
           for (std::uint32_t slot = first; slot < first + count; ++slot) {
@@ -734,20 +744,14 @@ class ChunkTracer {
       else
         triage.scalar |= group;
     }
-    const LaneBits traced = triage.scalar | triage.packet;
-    for (int lane = 0; lane < count; ++lane)
-      if (!((traced >> lane) & 1u)) answers_[lane] = miss_;
-    answer_singly(triage.scalar, index);
+    answer_outside_packets(triage, index, count);
   }
 
   /// Sets the chunk up and answers only its lanes that cannot join a packet: the ones that
   /// miss (with `miss`) and the ones traced singly. Returns the others, which chunk() holds.
   LaneBits triage(const GatheredRays<L>& gathered, const std::uint32_t* index, int count) {
     const LaneTriage triage = chunk_.set_up(gathered, boxes_);
-    const LaneBits traced = triage.scalar | triage.packet;
-    for (int lane = 0; lane < count; ++lane)
-      if (!((traced >> lane) & 1u)) answers_[lane] = miss_;
-    answer_singly(triage.scalar, index);
+    answer_outside_packets(triage, index, count);
     return triage.packet;
   }
 
@@ -755,8 +759,13 @@ class ChunkTracer {
   const Out* answers() const { return answers_; }
 
  private:
-  void answer_singly(LaneBits lanes, const std::uint32_t* index) {
-    for (LaneBits rest = lanes; rest != 0; rest &= rest - 1) {
+  // Answers the lanes that take no packet: `miss` for those that are neither in one nor traced
+  // singly, trace_single for the latter.
+  void answer_outside_packets(const LaneTriage& triage, const std::uint32_t* index, int count) {
+    const LaneBits traced = triage.scalar | triage.packet;
+    for (int lane = 0; lane < count; ++lane)
+      if (!((traced >> lane) & 1u)) answers_[lane] = miss_;
+    for (LaneBits rest = triage.scalar; rest != 0; rest &= rest - 1) {
       const int lane = std::countr_zero(rest);
       answers_[lane] = trace_single_(rays_[index[lane]]);
     }
