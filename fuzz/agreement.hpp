@@ -1,4 +1,4 @@
-// What both fuzz targets check once an input has parsed: every BIH strategy traces the rays to
+// What the model fuzz targets check once an input has parsed: every BIH strategy traces the rays to
 // the brute-force reference's hit, t and triangle bit for bit (README: "Every strategy returns
 // the same nearest hit as the brute-force reference"), through both the one-ray and the batch
 // entry points. A disagreement aborts, which libFuzzer reports as a crash with its input.
@@ -9,6 +9,12 @@
 // distances lose their precision in subnormals) and the trees' slack of a few ulps no longer
 // covers the difference; the fuzzer found trees missing a nearer triangle there. Such inputs
 // are still traced by every strategy, so a crash or sanitizer report still fails.
+//
+// Nor where brute force's nearest hit is not on its triangle's box: for a sliver triangle seen
+// from far along its length the test's t rounds badly (the fuzzer found t = 21.3 for a ray
+// whose line crosses the triangle at t = -11.6, 17 units outside the triangle's box). A tree
+// rightly culls such a triangle when the ray misses every box around it, and reaches it, to
+// the same answer, whenever the ray segment up to the hit meets the triangle's own box.
 #pragma once
 
 #include <bit>
@@ -21,6 +27,7 @@
 #include <vector>
 
 #include "bihrt/animation.hpp"
+#include "bihrt/bih/traversal.hpp"
 #include "bihrt/brute_force.hpp"
 #include "bihrt/ray.hpp"
 #include "bihrt/strategies.hpp"
@@ -62,7 +69,10 @@ inline bool same_hit(const Hit& a, const Hit& b) {
 class Agreement {
  public:
   explicit Agreement(const Animation& animation)
-      : reference_(animation), compare_(comparable(animation)) {
+      : animation_(animation),
+        reference_(animation),
+        compare_(comparable(animation)),
+        positions_(animation.vertex_count()) {
     for (std::string_view name : strategy_names()) {
       if (name == "brute-force") continue;
       auto strategy = make_strategy(name, animation);
@@ -75,6 +85,7 @@ class Agreement {
   /// occlusion answer) of a comparable ray that differs from brute force's.
   void check(float time, std::span<const Ray> rays) {
     reference_.prepare(time);
+    animation_.blend_positions(time, positions_);
     want_.resize(rays.size());
     for (std::size_t i = 0; i < rays.size(); ++i) want_[i] = reference_.intersect(rays[i]);
     batch_.resize(rays.size());
@@ -85,7 +96,7 @@ class Agreement {
       strategy->occluded_batch(rays, occluded_);
       for (std::size_t i = 0; i < rays.size(); ++i) {
         const Hit one = strategy->intersect(rays[i]);
-        if (!compare_ || !comparable(rays[i])) continue;
+        if (!compare_ || !comparable(rays[i]) || !on_its_triangle_box(rays[i], want_[i])) continue;
         if (!same_hit(one, want_[i])) disagree(strategy->name(), "intersect", i, one, want_[i]);
         if (!same_hit(batch_[i], want_[i]))
           disagree(strategy->name(), "intersect_batch", i, batch_[i], want_[i]);
@@ -96,9 +107,21 @@ class Agreement {
   }
 
  private:
+  /// Whether the segment of `ray` up to `hit` meets the box of the triangle hit (true for a
+  /// miss), with the slack the trees' own interval clipping has.
+  bool on_its_triangle_box(const Ray& ray, const Hit& hit) const {
+    if (!hit.found()) return true;
+    BBox box;
+    for (std::uint32_t vertex : animation_.faces()[hit.prim]) box.extend(positions_[vertex]);
+    float tnear = ray.tmin, tfar = hit.t;
+    return detail::clip_to_box(detail::make_traversal_ray(ray), box, tnear, tfar);
+  }
+
+  const Animation& animation_;
   BruteForceStrategy reference_;
   bool compare_;
   std::vector<std::unique_ptr<Strategy>> strategies_;
+  std::vector<Vec3> positions_;
   std::vector<Hit> want_, batch_;
   std::vector<std::uint8_t> occluded_;
 };
