@@ -1,5 +1,7 @@
 #include "bihrt/bih/frame_build.hpp"
 
+#include <algorithm>
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
@@ -95,27 +97,39 @@ void build_from_refs(std::span<const Face> faces, const BlendedFrame& frame,
       });
 }
 
-/// Appends the nodes of the subtree at `index` to `out` in post-order.
-void append_post_order(const BihTree& tree, std::uint32_t index, std::vector<std::uint32_t>& out) {
+/// Appends the subtree at `index` to `order`: its leaves to `leaves`, its inner nodes to
+/// `order.inner` in post-order.
+void append_subtree(const BihTree& tree, std::uint32_t index, std::vector<std::uint32_t>& leaves,
+                    RefitOrder& order) {
   const BihNode node = tree.nodes[index];
-  if (!node.is_leaf()) {
-    append_post_order(tree, node.left_child(), out);
-    append_post_order(tree, node.right_child(), out);
-  }
-  out.push_back(index);
-}
-
-/// The subtree at `index`, `depth` levels down, into `order`: one task's run at kTaskDepth,
-/// the nodes above it into `top`.
-void order_subtree(const BihTree& tree, std::uint32_t index, std::uint32_t depth,
-                   RefitOrder& order) {
-  if (depth == RefitOrder::kTaskDepth) {
-    const auto begin = std::uint32_t(order.nodes.size());
-    append_post_order(tree, index, order.nodes);
-    order.tasks.push_back({begin, std::uint32_t(order.nodes.size())});
+  if (node.is_leaf()) {
+    leaves.push_back(index);
     return;
   }
+  append_subtree(tree, node.left_child(), leaves, order);
+  append_subtree(tree, node.right_child(), leaves, order);
+  order.inner.push_back(index);
+}
+
+/// The subtree at `index`, `depth` levels down, into `order`: one task at kTaskDepth, the
+/// nodes above it into `top`.
+void order_subtree(const BihTree& tree, std::uint32_t index, std::uint32_t depth,
+                   RefitOrder& order) {
   const BihNode node = tree.nodes[index];
+  if (depth == RefitOrder::kTaskDepth) {
+    RefitOrder::Task task;
+    task.inner.begin = std::uint32_t(order.inner.size());
+    std::vector<std::uint32_t> leaves;
+    append_subtree(tree, index, leaves, order);
+    task.inner.end = std::uint32_t(order.inner.size());
+    std::stable_partition(leaves.begin(), leaves.end(),
+                          [&](std::uint32_t leaf) { return tree.nodes[leaf].prim_count() == 0; });
+    task.leaves.begin = std::uint32_t(order.leaves.size());
+    order.leaves.insert(order.leaves.end(), leaves.begin(), leaves.end());
+    task.leaves.end = std::uint32_t(order.leaves.size());
+    order.tasks.push_back(task);
+    return;
+  }
   if (!node.is_leaf()) {
     order_subtree(tree, node.left_child(), depth + 1, order);
     order_subtree(tree, node.right_child(), depth + 1, order);
@@ -147,7 +161,32 @@ class Refit {
   /// own facts, and returns its term of the looseness sum (refit_frame_bih()).
   double node(std::uint32_t index) {
     const BihNode node = tree_.nodes[index];
-    if (node.is_leaf()) return leaf(index, node);
+    return node.is_leaf() ? leaf(index, node) : inner(index, node);
+  }
+
+  /// One task of the order: its leaves, then its inner nodes. Returns the sum of their terms.
+  double task(const RefitOrder& order, const RefitOrder::Task& task) {
+    double looseness = 0.0;
+    for (std::uint32_t i = task.leaves.begin; i < task.leaves.end; ++i) {
+      const std::uint32_t index = order.leaves[i];
+      looseness += leaf(index, tree_.nodes[index]);
+    }
+    for (std::uint32_t i = task.inner.begin; i < task.inner.end; ++i) {
+      const std::uint32_t index = order.inner[i];
+      looseness += inner(index, tree_.nodes[index]);
+    }
+    return looseness;
+  }
+
+  /// node() over `indices` in turn: the sum of their terms.
+  double sweep(std::span<const std::uint32_t> indices) {
+    double looseness = 0.0;
+    for (const std::uint32_t index : indices) looseness += node(index);
+    return looseness;
+  }
+
+ private:
+  double inner(std::uint32_t index, const BihNode& node) {
     const NodeFacts& left = facts_[node.left_child()];
     const NodeFacts& right = facts_[node.right_child()];
     const int axis = node.axis();
@@ -163,14 +202,6 @@ class Refit {
     return cut ? 0.0 : facts.box.half_area();
   }
 
-  /// node() over `indices` in turn: the sum of their terms.
-  double sweep(std::span<const std::uint32_t> indices) {
-    double looseness = 0.0;
-    for (const std::uint32_t index : indices) looseness += node(index);
-    return looseness;
-  }
-
- private:
   double leaf(std::uint32_t index, const BihNode& node) {
     BBox box;
     for (std::uint32_t slot = node.first_prim(); slot < node.first_prim() + node.prim_count();
@@ -240,10 +271,8 @@ double refit_frame_bih(std::span<const Face> faces, const BlendedFrame& frame, B
   Refit refit(order->slot_faces, frame, tree, triangles, scratch.node_facts, regather);
   // Each task's sum apart, then added in order: the same looseness in every run.
   std::vector<double> task_sums(order->tasks.size());
-  tbb::parallel_for(std::size_t(0), order->tasks.size(), [&](std::size_t k) {
-    const RefitOrder::Run run = order->tasks[k];
-    task_sums[k] = refit.sweep(std::span(order->nodes).subspan(run.begin, run.end - run.begin));
-  });
+  tbb::parallel_for(std::size_t(0), order->tasks.size(),
+                    [&](std::size_t k) { task_sums[k] = refit.task(*order, order->tasks[k]); });
   double looseness = 0.0;
   for (const double sum : task_sums) looseness += sum;
   looseness += refit.sweep(order->top);

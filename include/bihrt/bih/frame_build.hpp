@@ -41,29 +41,38 @@ void build_frame_bih(std::span<const Face> faces, const BlendedFrame& frame,
                      const BihConfig& config, BihTree& tree, BihBuildScratch& scratch,
                      std::vector<TriangleVertices>& triangles);
 
-/// The nodes of a tree in the order refit_frame_bih() visits them: children before parents
-/// (post-order), as linear sweeps rather than a recursion, which costs more per node than a
-/// refit's own work. The subtrees at depth kTaskDepth are the parallel tasks; each is a
-/// contiguous run of `nodes`, its root last. The nodes above them come in `top`. Valid for the
-/// tree it was made for until its nodes change (a build, cuts); empty means not made yet.
+/// The nodes of a tree in the order refit_frame_bih() visits them, as linear sweeps rather
+/// than a recursion, which costs more per node than a refit's own work. The subtrees at depth
+/// kTaskDepth are the parallel tasks. A task refits its leaves first, the empty sides of its
+/// cuts before the rest (interleaved, their zero-length loops were mispredicted), the others
+/// in the tree's order (their slots in turn), then its inner nodes, children before parents
+/// (post-order), with no test of whether a node is a leaf. The nodes above the tasks come in
+/// `top`, in post-order. Valid for the tree it was made for until its nodes change (a build,
+/// cuts); empty means not made yet.
 struct RefitOrder {
   static constexpr std::uint32_t kTaskDepth = 5;
 
   struct Run {
     std::uint32_t begin, end;
   };
-  std::vector<std::uint32_t> nodes;
-  std::vector<Run> tasks;
+  struct Task {
+    Run leaves;  ///< a run of `leaves`
+    Run inner;   ///< a run of `inner`, the task's root last (unless the root is a leaf)
+  };
+  std::vector<std::uint32_t> leaves;
+  std::vector<std::uint32_t> inner;
+  std::vector<Task> tasks;
   std::vector<std::uint32_t> top;
   std::vector<Face> slot_faces;  ///< the face of each leaf slot: read in order, not through ids
 
   bool empty() const { return top.empty(); }
   std::size_t memory_bytes() const {
-    return (nodes.size() + top.size()) * sizeof(std::uint32_t) + tasks.size() * sizeof(Run) +
-           slot_faces.size() * sizeof(Face);
+    return (leaves.size() + inner.size() + top.size()) * sizeof(std::uint32_t) +
+           tasks.size() * sizeof(Task) + slot_faces.size() * sizeof(Face);
   }
   void clear() {
-    nodes.clear();
+    leaves.clear();
+    inner.clear();
     tasks.clear();
     top.clear();
     slot_faces.clear();
