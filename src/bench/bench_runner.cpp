@@ -305,10 +305,11 @@ Result<void> run_size(const BenchScene& scene, const BenchSize& size,
   options.height = size.height;
   const float aspect = float(size.width) / float(size.height);
   const std::vector<float> times = bench_frame_times(animation, config);
+  const BBox bounds = animation.union_bounds();  // a pass over every keyframe's vertices
   std::vector<CameraSpec> cameras;
   for (std::size_t frame = 0; frame < times.size(); ++frame)
-    cameras.push_back(bench_camera(config.camera_path, animation.union_bounds(), aspect,
-                                   scene.view_distance, frame, times.size()));
+    cameras.push_back(
+        bench_camera(config.camera_path, bounds, aspect, scene.view_distance, frame, times.size()));
   Result<Renderer> renderer = Renderer::create(animation, cameras[0], options);
   if (!renderer) return Error{scene.label + ": " + renderer.error().message};
   for (const CameraSpec& camera : cameras)
