@@ -334,6 +334,10 @@ void AutoStrategy::prepare(float time) {
 void AutoStrategy::serve(AutoChoice choice, float time) {
   served_ = choice;
   Strategy& chosen = inner(choice);
+  // Back from idling, eager has no batches of its own to tell whether cuts pay; the frames it
+  // idled through tell. (Cutting for want of a figure made its first frame back on the fairy,
+  // served once in a fly-through, 4.7 ms where the pair trees' took 1.0.)
+  if (choice == AutoChoice::kEager) eager_.expect_rays(estimates_.rays);
   const auto start = Clock::now();
   chosen.prepare(time);
   pending_prepare_ms_ = std::chrono::duration<double, std::milli>(Clock::now() - start).count();

@@ -280,6 +280,23 @@ TEST(EmptySpaceCuts, EagerCutsAFrameOnlyAfterAFrameOfEnoughRays) {
   ASSERT_FALSE(eager.cut_this_frame());
   eager.prepare(3.0f);
   EXPECT_TRUE(eager.cut_this_frame());
+  // Unless a caller says how many rays to expect (auto, after idling): few, uncut; enough, cut.
+  eager.expect_rays(few.size());
+  eager.prepare(3.5f);
+  EXPECT_FALSE(eager.cut_this_frame());
+  eager.expect_rays(std::size_t(per_triangle) * soup.triangle_count());
+  eager.prepare(4.0f);
+  EXPECT_TRUE(eager.cut_this_frame());
+  // A frame's own batches count before the expectation, which lasts one frame.
+  eager.expect_rays(few.size());
+  for (std::uint32_t i = 0; i < per_triangle; ++i) eager.intersect_batch(few, hits);
+  eager.prepare(4.5f);
+  EXPECT_TRUE(eager.cut_this_frame());
+  eager.expect_rays(few.size());
+  eager.prepare(5.0f);
+  ASSERT_FALSE(eager.cut_this_frame());
+  eager.prepare(5.5f);
+  EXPECT_TRUE(eager.cut_this_frame());
   // 0: every frame.
   BihConfig always;
   always.cuts.min_rays_per_triangle = 0;

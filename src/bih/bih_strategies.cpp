@@ -24,8 +24,10 @@ EagerStrategy::EagerStrategy(const Animation& animation, const BihConfig& config
 
 void EagerStrategy::prepare(float time) {
   // A frame after one without batches (the first, one after idling under auto, or a caller
-  // tracing single rays) has no rays to go by, and is cut.
-  const std::size_t rays = rays_since_prepare_.exchange(0, std::memory_order_relaxed);
+  // tracing single rays) goes by the rays a caller expects, or, with none, is cut.
+  std::size_t rays = rays_since_prepare_.exchange(0, std::memory_order_relaxed);
+  if (rays == 0) rays = expected_rays_;
+  expected_rays_ = 0;
   cut_this_frame_ =
       rays == 0 || rays >= config_.cuts.min_rays_per_triangle * animation_.triangle_count();
   frame_.blend(animation_, time);

@@ -61,6 +61,10 @@ class EagerStrategy : public Strategy {
   const BihTree& tree() const { return tree_; }
   /// Whether this frame's tree has empty-space cuts (EmptySpaceCutConfig::min_rays_per_triangle).
   bool cut_this_frame() const { return cut_this_frame_; }
+  /// The rays the next frame is expected to trace, from a caller that knows them (auto, serving
+  /// eager after idling): the cut rule goes by them when the last frame traced no batch here,
+  /// rather than cutting for want of a figure.
+  void expect_rays(std::size_t rays) { expected_rays_ = rays; }
   /// The frame's triangles in leaf-slot order, beside tree().prim_ids.
   std::span<const TriangleVertices> leaf_triangles() const { return triangles_; }
 
@@ -80,6 +84,7 @@ class EagerStrategy : public Strategy {
   bool cut_this_frame_ = false;
   // Rays traced in batches since the last prepare(): what decides whether cuts pay.
   mutable std::atomic<std::size_t> rays_since_prepare_{0};
+  std::size_t expected_rays_ = 0;  // expect_rays(), for the next prepare() only
 };
 
 /// Eager's tree, refitted to each new frame instead of rebuilt (refit_frame_bih()), and rebuilt
