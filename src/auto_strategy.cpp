@@ -201,7 +201,11 @@ void record_auto_frame(AutoEstimates& estimates, AutoChoice served, const FrameM
       ++inner.frames_measured;
     }
   }
-  update(inner.prepare_ms, frame.prepare_ms, smoothed);
+  // Refit's rebuild on its first frame back (up to 4.5 ms on the fairy where its refits take
+  // 0.3) is the price of measuring it again, not of serving it: taken as its prepare, it kept
+  // refit idle for the rest of a fly-through.
+  if (!(frame.prepare_caught_up && !consecutive && inner.prepare_ms))
+    update(inner.prepare_ms, frame.prepare_ms, smoothed);
   if (resized)
     for (const AutoChoice c : kAutoChoices)
       estimates[c].frames_measured = std::min(estimates[c].frames_measured, 1u);
@@ -325,6 +329,7 @@ void AutoStrategy::prepare(float time) {
   FrameMeasurement frame = tally_.take();
   if (served_) {
     frame.prepare_ms = pending_prepare_ms_;
+    frame.prepare_caught_up = pending_caught_up_;
     record_auto_frame(estimates_, *served_, frame);
   }
   decision_ = decide_auto_strategy(estimates_);
@@ -338,9 +343,11 @@ void AutoStrategy::serve(AutoChoice choice, float time) {
   // idled through tell. (Cutting for want of a figure made its first frame back on the fairy,
   // served once in a fly-through, 4.7 ms where the pair trees' took 1.0.)
   if (choice == AutoChoice::kEager) eager_.expect_rays(estimates_.rays);
+  const std::size_t rebuilds = refit_.rebuilds();
   const auto start = Clock::now();
   chosen.prepare(time);
   pending_prepare_ms_ = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+  pending_caught_up_ = estimates_[choice].frames_idle != 0 && refit_.rebuilds() != rebuilds;
   serving_ = &chosen;
 }
 

@@ -425,6 +425,29 @@ TEST(AutoDecision, RecordingSmoothsConsecutiveFramesAndReplacesStaleCosts) {
   EXPECT_EQ(precomputed.frames_idle, 1u);
 }
 
+TEST(AutoDecision, RecordingKeepsThePrepareOfOneBackFromIdlingThatCaughtUp) {
+  AutoEstimates e;
+  const InnerEstimate& refit = e[AutoChoice::kRefit];
+  record_auto_frame(e, AutoChoice::kRefit, {1000, 1.0, 0.3});
+  record_auto_frame(e, AutoChoice::kPrecomputed, {1000, 1.0, 0.0});
+  // Back from idling, a rebuild: the prepare figure stays, the rays' is taken.
+  record_auto_frame(e, AutoChoice::kRefit, {1000, 1.2, 4.5, true});
+  EXPECT_DOUBLE_EQ(*refit.prepare_ms, 0.3);
+  EXPECT_DOUBLE_EQ(*refit.ms_per_ray, 1.2e-3);
+  // Frame after frame, a rebuild is part of the cost, and averaged in.
+  record_auto_frame(e, AutoChoice::kRefit, {1000, 1.0, 4.5, true});
+  EXPECT_DOUBLE_EQ(*refit.prepare_ms, 0.3 + kAutoSmoothing * (4.5 - 0.3));
+  // Back from idling without a rebuild: the new figure replaces the old.
+  record_auto_frame(e, AutoChoice::kPrecomputed, {1000, 1.0, 0.0});
+  record_auto_frame(e, AutoChoice::kRefit, {1000, 1.0, 0.5});
+  EXPECT_DOUBLE_EQ(*refit.prepare_ms, 0.5);
+  // With no figure yet, even one that caught up is taken: there is nothing better.
+  AutoEstimates fresh;
+  record_auto_frame(fresh, AutoChoice::kPrecomputed, {1000, 1.0, 0.0});
+  record_auto_frame(fresh, AutoChoice::kRefit, {1000, 1.0, 4.5, true});
+  EXPECT_DOUBLE_EQ(*fresh[AutoChoice::kRefit].prepare_ms, 4.5);
+}
+
 TEST(AutoDecision, RecordingLeavesOutALoneFrameFarDearerThanTheAverage) {
   AutoEstimates e;
   const InnerEstimate& eager = e[AutoChoice::kEager];
