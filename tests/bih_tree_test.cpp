@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -161,17 +162,11 @@ TEST(BihTree, VerticesOutsideEveryTriangleDoNotWidenTheTree) {
   expect_one_tree(*stray, 0.5f);
 }
 
-TEST(BihTree, SahPassesOverAnAxisItsCentresSpreadOnlySubnormallyAlong) {
-  // Two triangles in the plane x = 0 and x = 1e-45 (their doubled centres a few subnormals
-  // apart on x, equal on y and z), and a third far up y. Bins over x would scale by 16 / 3e-45,
-  // which overflows, and bin the centre at the low end at 0 * infinity: NaN, converted to a bin
-  // index (undefined behaviour, which the sanitized run stops at). The x axis must be passed
-  // over: the root splits on y, and the first two share a leaf.
-  const std::vector<Vec3> vertices = {{0, 0, 0},      {0, 1, 0},      {0, 0, 1},
-                                      {1e-45f, 0, 0}, {1e-45f, 1, 0}, {1e-45f, 0, 1},
-                                      {0, 5, 0},      {0, 6, 0},      {0, 5, 1}};
+/// Builds the SAH tree, leaves of one triangle, over three triangles: two whose doubled centres
+/// differ only on x, in a way that bins over x cannot take, and a third far up y. The x axis
+/// must be passed over: the root splits on y, and the first two share a leaf.
+void expect_sah_passes_over_x(const std::vector<Vec3>& vertices) {
   const std::vector<Face> faces = {{0, 1, 2}, {3, 4, 5}, {6, 7, 8}};
-  ASSERT_GT(vertices[3].x, 0.0f) << "the subnormal must survive as a subnormal";
   std::vector<PrimRef> refs;
   make_prim_refs(faces, vertices, refs);
   BihConfig sah;
@@ -189,6 +184,41 @@ TEST(BihTree, SahPassesOverAnAxisItsCentresSpreadOnlySubnormallyAlong) {
   }
   std::sort(leaf_sizes.begin(), leaf_sizes.end());
   EXPECT_EQ(leaf_sizes, (std::vector<std::uint32_t>{1, 2}));
+}
+
+TEST(BihTree, SahPassesOverAnAxisItsCentresSpreadOnlySubnormallyAlong) {
+  // In the planes x = 0 and x = 1e-45, the doubled centres a few subnormals apart on x: bins
+  // over x would scale by 16 / 3e-45, which overflows, and bin the centre at the low end at
+  // 0 * infinity: NaN, converted to a bin index (undefined behaviour, which the sanitized run
+  // stops at).
+  const std::vector<Vec3> vertices = {{0, 0, 0},      {0, 1, 0},      {0, 0, 1},
+                                      {1e-45f, 0, 0}, {1e-45f, 1, 0}, {1e-45f, 0, 1},
+                                      {0, 5, 0},      {0, 6, 0},      {0, 5, 1}};
+  ASSERT_GT(vertices[3].x, 0.0f) << "the subnormal must survive as a subnormal";
+  expect_sah_passes_over_x(vertices);
+}
+
+TEST(BihTree, SahPassesOverAnAxisItsCentresSpreadToInfinityAlong) {
+  // The second triangle spans x = 2e38 to 3e38, so its doubled centre on x overflows to
+  // infinity: the centres' extent is infinite, the bins' scale 0, and that centre would bin at
+  // infinity * 0, NaN, converted to a bin index (the obj fuzzer found it in CI's 60 s run; the
+  // sanitized run of this test stopped there). The areas overflow too, so the SAH may keep
+  // all three in one leaf; whatever it makes must hold each triangle once.
+  const std::vector<Vec3> vertices = {{0, 0, 0},     {0, 1, 0},     {0, 0, 1},
+                                      {2e38f, 0, 0}, {3e38f, 1, 0}, {2e38f, 0, 1},
+                                      {0, 5, 0},     {0, 6, 0},     {0, 5, 1}};
+  const std::vector<Face> faces = {{0, 1, 2}, {3, 4, 5}, {6, 7, 8}};
+  std::vector<PrimRef> refs;
+  make_prim_refs(faces, vertices, refs);
+  ASSERT_FALSE(std::isfinite(refs[1].center2(0)));
+  BihConfig sah;
+  sah.heuristic = SplitHeuristic::kSah;
+  sah.sah_max_leaf_size = 1;
+  BihTree tree;
+  build_bih(refs, sah, tree);
+  std::vector<std::uint32_t> ids(tree.prim_ids.begin(), tree.prim_ids.end());
+  std::sort(ids.begin(), ids.end());
+  EXPECT_EQ(ids, (std::vector<std::uint32_t>{0, 1, 2}));
 }
 
 /// For every inner node, the box of each child's triangles, checked against its clip plane:

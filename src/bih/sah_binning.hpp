@@ -32,10 +32,12 @@ struct CentreBins {
 
 /// The bins of config.sah_bins over `centers` (center_bounds()) along `axis`, or nothing
 /// (count 0) when the centres do not spread along it, or spread so little (a few subnormals)
-/// that the bins' scale overflows: a centre at `lo` would then bin at 0 * infinity.
+/// that the bins' scale overflows: a centre at `lo` would then bin at 0 * infinity; or spread
+/// to infinity (a doubled centre beyond the largest float), where the scale is 0 and the
+/// infinite centre would bin at infinity * 0.
 inline CentreBins centre_bins(const BBox& centers, int axis, const BihConfig& config) {
   const float lo = centers.min[axis], extent = centers.max[axis] - lo;
-  if (!(extent > 0.0f)) return {};
+  if (!(extent > 0.0f) || !std::isfinite(extent)) return {};
   const std::uint32_t bins = std::clamp(config.sah_bins, 2u, kMaxSahBins);
   const float scale = float(bins) / extent;
   if (!std::isfinite(scale)) return {};
