@@ -86,23 +86,28 @@ void RefitStrategy::prepare(float time) {
                                      : refit_frame_bih(animation_.faces(), frame_, tree_,
                                                        triangles_, scratch_, true, &refit_order_);
   rebuilt_this_frame_ = rebuilds_ == 0 || cost > kRebuildGrowth * built_cost_;
-  if (rebuilt_this_frame_) rebuild();
+  if (rebuilt_this_frame_) return rebuild();
   // The refit moved the cuts' planes with their triangles, so they stay valid, if no longer
   // where the rule would put them.
-  if (rebuilt_this_frame_ || cost > kRecutGrowth * cut_cost_) {
+  if (cost > kRecutGrowth * cut_cost_) {
     add_empty_space_cuts(tree_, triangles_, scratch_, config_.cuts, cut_scratch_);
     refit_order_.clear();
-    cut_cost_ = rebuilt_this_frame_ ? built_cost_ : cost;
+    cut_cost_ = cost;
     ++cut_choices_;
   }
 }
 
 void RefitStrategy::rebuild() {
   build_frame_bih(animation_.faces(), frame_, config_, tree_, scratch_, triangles_);
+  // Cut as eager cuts a new tree, from the facts the build left, before the order is made.
+  add_empty_space_cuts(tree_, triangles_, scratch_, config_.cuts, cut_scratch_);
+  ++cut_choices_;
   refit_order_.clear();
-  // The same measure as a refit's, so that the two compare; the planes come out unchanged.
+  // The same measure as a refit's, so that the two compare (cuts count for nothing in it);
+  // the planes come out unchanged.
   built_cost_ = refit_frame_bih(animation_.faces(), frame_, tree_, triangles_, scratch_, false,
                                 &refit_order_);
+  cut_cost_ = built_cost_;
   ++rebuilds_;
 }
 
