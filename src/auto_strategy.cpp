@@ -204,8 +204,8 @@ void record_auto_frame(AutoEstimates& estimates, AutoChoice served, const FrameM
   // Refit's rebuild on its first frame back (up to 4.5 ms on the fairy where its refits take
   // 0.3) is the price of measuring it again, not of serving it: taken as its prepare, it kept
   // refit idle for the rest of a fly-through.
-  if (!(frame.prepare_caught_up && !consecutive && inner.prepare_ms))
-    update(inner.prepare_ms, frame.prepare_ms, smoothed);
+  const bool caught_up = frame.prepare_rebuilt && !consecutive;
+  if (!(caught_up && inner.prepare_ms)) update(inner.prepare_ms, frame.prepare_ms, smoothed);
   if (resized)
     for (const AutoChoice c : kAutoChoices)
       estimates[c].frames_measured = std::min(estimates[c].frames_measured, 1u);
@@ -329,7 +329,7 @@ void AutoStrategy::prepare(float time) {
   FrameMeasurement frame = tally_.take();
   if (served_) {
     frame.prepare_ms = pending_prepare_ms_;
-    frame.prepare_caught_up = pending_caught_up_;
+    frame.prepare_rebuilt = pending_rebuilt_;
     record_auto_frame(estimates_, *served_, frame);
   }
   decision_ = decide_auto_strategy(estimates_);
@@ -347,7 +347,7 @@ void AutoStrategy::serve(AutoChoice choice, float time) {
   const auto start = Clock::now();
   chosen.prepare(time);
   pending_prepare_ms_ = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-  pending_caught_up_ = estimates_[choice].frames_idle != 0 && refit_.rebuilds() != rebuilds;
+  pending_rebuilt_ = refit_.rebuilds() != rebuilds;
   serving_ = &chosen;
 }
 

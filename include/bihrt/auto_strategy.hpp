@@ -123,10 +123,10 @@ struct FrameMeasurement {
   std::size_t rays = 0;     ///< rays traced through the batch calls
   double trace_ms = 0.0;    ///< wall-clock time those rays took
   double prepare_ms = 0.0;  ///< its prepare(T)
-  /// Whether that prepare caught up on work that serving frame after frame would have spread
-  /// out: refit, back from idling, rebuilding a tree it had left behind. Such a figure is not
-  /// the strategy's cost per frame.
-  bool prepare_caught_up = false;
+  /// Whether that prepare rebuilt a tree the strategy otherwise updates from frame to frame
+  /// (refit). On a frame back from idling that is catching up on the frames it missed, not its
+  /// cost per frame (record_auto_frame()).
+  bool prepare_rebuilt = false;
 };
 
 /// The cost per ray expected of `choice` in the next frame (see the top of this file), or
@@ -170,8 +170,8 @@ inline AutoChoice choose_auto_strategy(const AutoEstimates& estimates) {
 /// also served the frame before, else replacing its old costs, which were measured on a view
 /// at least one frame old, so that a re-measurement can reverse the decision at once. A lone
 /// frame that traced kAutoHiccupFactor times dearer than predicted leaves the figure at the
-/// prediction, and a prepare that caught up (FrameMeasurement::prepare_caught_up) leaves a
-/// measured prepare figure as it was.
+/// prediction, and a rebuild on a frame back from idling (FrameMeasurement::prepare_rebuilt)
+/// leaves a measured prepare figure as it was.
 void record_auto_frame(AutoEstimates& estimates, AutoChoice served, const FrameMeasurement& frame);
 
 /// The strategy named "auto". Costs are measured on the batch calls only, which the renderer
@@ -247,7 +247,7 @@ class AutoStrategy final : public Strategy {
   Strategy* serving_ = &precomputed_;
   std::optional<AutoChoice> served_;  // empty before the first prepare()
   double pending_prepare_ms_ = 0.0;   // the serving strategy's prepare of the frame in progress
-  bool pending_caught_up_ = false;    // and whether it caught up (FrameMeasurement)
+  bool pending_rebuilt_ = false;      // and whether it rebuilt (FrameMeasurement)
   AutoDecision decision_;
   AutoEstimates estimates_;
   double warm_up_ms_ = 0.0;

@@ -97,17 +97,16 @@ void build_from_refs(std::span<const Face> faces, const BlendedFrame& frame,
       });
 }
 
-/// Appends the subtree at `index` to `order`: its leaves to `leaves`, its inner nodes to
-/// `order.inner` in post-order.
-void append_subtree(const BihTree& tree, std::uint32_t index, std::vector<std::uint32_t>& leaves,
-                    RefitOrder& order) {
+/// Appends the subtree at `index` to `order`: its leaves to `order.leaves` in the tree's order,
+/// its inner nodes to `order.inner` in post-order.
+void append_subtree(const BihTree& tree, std::uint32_t index, RefitOrder& order) {
   const BihNode node = tree.nodes[index];
   if (node.is_leaf()) {
-    leaves.push_back(index);
+    order.leaves.push_back(index);
     return;
   }
-  append_subtree(tree, node.left_child(), leaves, order);
-  append_subtree(tree, node.right_child(), leaves, order);
+  append_subtree(tree, node.left_child(), order);
+  append_subtree(tree, node.right_child(), order);
   order.inner.push_back(index);
 }
 
@@ -118,15 +117,13 @@ void order_subtree(const BihTree& tree, std::uint32_t index, std::uint32_t depth
   const BihNode node = tree.nodes[index];
   if (depth == RefitOrder::kTaskDepth) {
     RefitOrder::Task task;
-    task.inner.begin = std::uint32_t(order.inner.size());
-    std::vector<std::uint32_t> leaves;
-    append_subtree(tree, index, leaves, order);
-    task.inner.end = std::uint32_t(order.inner.size());
-    std::stable_partition(leaves.begin(), leaves.end(),
-                          [&](std::uint32_t leaf) { return tree.nodes[leaf].prim_count() == 0; });
     task.leaves.begin = std::uint32_t(order.leaves.size());
-    order.leaves.insert(order.leaves.end(), leaves.begin(), leaves.end());
+    task.inner.begin = std::uint32_t(order.inner.size());
+    append_subtree(tree, index, order);
     task.leaves.end = std::uint32_t(order.leaves.size());
+    task.inner.end = std::uint32_t(order.inner.size());
+    std::stable_partition(order.leaves.begin() + task.leaves.begin, order.leaves.end(),
+                          [&](std::uint32_t leaf) { return tree.nodes[leaf].prim_count() == 0; });
     order.tasks.push_back(task);
     return;
   }
