@@ -40,9 +40,9 @@ class SideFacts {
     or_ |= hi_key;
     and_ &= hi_key;
   }
-  BBox box() const { return {{min_[0], min_[1], min_[2]}, {max_[0], max_[1], max_[2]}}; }
-  std::uint32_t key_or() const { return or_[3]; }
-  std::uint32_t key_and() const { return and_[3]; }
+  RefsSummary summary() const {
+    return {{{min_[0], min_[1], min_[2]}, {max_[0], max_[1], max_[2]}}, or_[3], and_[3]};
+  }
 
  private:
   using Floats = float __attribute__((vector_size(16)));
@@ -55,6 +55,24 @@ class SideFacts {
   Words or_ = {0u, 0u, 0u, 0u};
   Words and_ = {~0u, ~0u, ~0u, ~0u};
 };
+
+/// The inner node that splits `task` on `axis` at `middle` (its left child's refs are
+/// [task.begin, middle)), from what each side's refs gathered: both non-empty.
+inline NodeSplit split_at(const NodeTask& task, int axis, std::uint32_t middle,
+                          const RefsSummary& left, const RefsSummary& right) {
+  NodeSplit split;
+  split.is_leaf = false;
+  split.axis = axis;
+  split.clip_left = left.box.max[axis];
+  split.clip_right = right.box.min[axis];
+  split.left = {task.begin,  middle,         left.key_or, left.key_and,
+                task.region, task.depth + 1, left.box};
+  split.right = {middle,      task.end,       right.key_or, right.key_and,
+                 task.region, task.depth + 1, right.box};
+  split.left.region.max[axis] = std::min(split.left.region.max[axis], split.clip_left);
+  split.right.region.min[axis] = std::max(split.right.region.min[axis], split.clip_right);
+  return split;
+}
 
 /// Partitions refs[task.begin, task.end) by `goes_left(ref)` and gathers what the children
 /// need: their boxes (whose sides on the axis are the clip planes) and key bounds. The axis is a
@@ -73,20 +91,8 @@ NodeSplit partition_on_axis(std::span<PrimRef> refs, const NodeTask& task, GoesL
     std::swap(*i, *(j - 1));
   }
   const auto middle = static_cast<std::uint32_t>(i - refs.data());
-  NodeSplit split;
-  if (middle == task.begin || middle == task.end) return split;
-  const BBox left_box = left.box(), right_box = right.box();
-  split.is_leaf = false;
-  split.axis = kAxis;
-  split.clip_left = left_box.max.get<kAxis>();
-  split.clip_right = right_box.min.get<kAxis>();
-  split.left = {task.begin,  middle,         left.key_or(), left.key_and(),
-                task.region, task.depth + 1, left_box};
-  split.right = {middle,      task.end,       right.key_or(), right.key_and(),
-                 task.region, task.depth + 1, right_box};
-  split.left.region.max[kAxis] = std::min(split.left.region.max[kAxis], split.clip_left);
-  split.right.region.min[kAxis] = std::max(split.right.region.min[kAxis], split.clip_right);
-  return split;
+  if (middle == task.begin || middle == task.end) return {};
+  return split_at(task, kAxis, middle, left.summary(), right.summary());
 }
 
 /// partition_on_axis for an axis known at run time.
@@ -125,12 +131,17 @@ inline NodeSplit split_global(std::span<PrimRef> refs, const NodeTask& task,
 /// The binned SAH split (node_split.cpp).
 NodeSplit split_sah(std::span<PrimRef> refs, const NodeTask& task, const BihConfig& config);
 
+/// Whether `task` becomes a leaf whatever its refs: small enough, or as deep as trees go.
+inline bool ends_in_leaf(const NodeTask& task, const BihConfig& config) {
+  return task.size() <= leaf_size_limit(config) || task.depth >= config.max_depth;
+}
+
 /// split_node(), always inlined.
 [[gnu::always_inline]] inline NodeSplit split_node_inline(std::span<PrimRef> refs,
                                                           const NodeTask& task,
                                                           const BihConfig& config,
                                                           const GlobalGrid& grid) {
-  if (task.size() <= leaf_size_limit(config) || task.depth >= config.max_depth) return {};
+  if (ends_in_leaf(task, config)) return {};
   if (config.heuristic == SplitHeuristic::kSah) return split_sah(refs, task, config);
   return split_global(refs, task, grid);
 }

@@ -3,12 +3,18 @@
 // never sorted. Nodes split by the same global-heuristic key bits as the eager builder
 // (global_grid.hpp), so every node holds the same triangles as the eager tree's.
 //
+// The nodes that split on the top bits of the keys are not partitioned: reset() lays the refs
+// out by those bits once (key_buckets.hpp), and such a node's split is a lookup. Only nodes
+// within one bucket, of a few dozen triangles, partition their refs when a ray arrives.
+//
 // Empty-space cuts (empty_space_cuts.hpp) are made with the node they stand above: the thread
 // that builds a node knows its region (carried in its task from its parent's planes and cuts)
 // and its refs' box (gathered by the parent's partition), and decides its cuts by the eager
 // step's own rule (cut_choice.hpp). Node `index` then holds the first cut, the chain ends at the
 // node itself, and the cuts' pairs are claimed from a range of slots of their own, past the
-// 2n that the nodes proper can fill, so that only those need a task.
+// 2n that the nodes proper can fill, so that only those need a task. Each thread claims them in
+// blocks: one counter claimed by every cut was a line both cores wrote in turn, a third of the
+// node build on Ben.
 //
 // Each node is a small state machine on an atomic:
 //
@@ -28,8 +34,12 @@
 // - A node's cuts, their empty leaves and the node itself at the chain's end are written, and
 //   their slots' states set to kBuilt, by the thread that builds the node, before its release
 //   store; a reader reaches them only through the node's first slot, so after that store.
-// - Child and cut pairs are claimed with atomic fetch_adds on a preallocated array, which never
-//   grows, so no reader sees storage move.
+// - A node of at most 8 triangles is built with its whole subtree, by the same thread, under
+//   the node's one state: its descendants' states are set built before the node's release
+//   store, and a reader reaches them only through the node.
+// - Child pairs sit at fixed slots and cut pairs come from blocks that each thread claims with
+//   compare-exchanges, in a preallocated array that never grows, so no reader sees storage
+//   move.
 #pragma once
 
 #include <atomic>
@@ -43,6 +53,7 @@
 #include "bihrt/bih/bih_config.hpp"
 #include "bihrt/bih/bih_node.hpp"
 #include "bihrt/bih/global_grid.hpp"
+#include "bihrt/bih/key_buckets.hpp"
 #include "bihrt/bih/node_split.hpp"
 #include "bihrt/bih/prim_ref.hpp"
 #include "bihrt/per_thread.hpp"
@@ -62,9 +73,10 @@ struct LazyLeafFill {
 class LazyBih {
  public:
   /// Starts a new tree over `refs`, whose box is `bounds` and whose keys are set for `grid`
-  /// (the grid of `bounds`). The refs are reordered in place as nodes are built and must
-  /// outlive the frame. Nodes of more than config.parallel_threshold triangles are built at
-  /// once, in parallel; the rest wait for the rays. Not thread-safe: call between frames.
+  /// (the grid of `bounds`). The tree lays the refs out in storage of its own when its buckets
+  /// pay, and otherwise reorders them in place as nodes are built (so they must outlive the
+  /// frame). Nodes of more than config.parallel_threshold triangles are built at once, in
+  /// parallel; the rest wait for the rays. Not thread-safe: call between frames.
   void reset(std::span<PrimRef> refs, const BBox& bounds, const GlobalGrid& grid,
              const BihConfig& config, LazyLeafFill leaf_fill = {});
 
@@ -81,35 +93,49 @@ class LazyBih {
   void build_all() const;
 
   /// Nodes built so far in this frame, cuts and their empty leaves included.
-  std::size_t nodes_built() const {
-    // Every cut claimed two slots, itself counted as an inner node and its empty leaf.
-    return inner_tally_.total() + (leaf_tally_.total() >> 32) +
-           (cut_slots_.load(std::memory_order_relaxed) - first_cut_slot_);
-  }
+  std::size_t nodes_built() const { return inner_tally_.total() + (leaf_tally_.total() >> 32); }
   /// Triangles sorted into built leaves so far in this frame.
   std::size_t prims_in_leaves() const { return leaf_tally_.total() & 0xFFFFFFFFu; }
   std::size_t node_capacity() const { return nodes_.size(); }
   /// Bytes the tree holds whether or not its nodes are built: nodes, cuts and their states for
-  /// the worst case, the nodes' tasks, and the ids (the refs are the caller's).
+  /// the worst case, the nodes' tasks, the ids, the buckets and their layout of the refs (the
+  /// refs given to reset() are the caller's).
   std::size_t memory_bytes() const {
     return nodes_.size() * sizeof(BihNode) + tasks_.size() * sizeof(NodeTask) + state_capacity_ +
-           prim_ids_.size() * sizeof(std::uint32_t);
+           prim_ids_.size() * sizeof(std::uint32_t) + laid_out_refs_.size() * sizeof(PrimRef) +
+           buckets_.memory_bytes();
   }
 
  private:
   enum State : std::uint8_t { kUnbuilt, kBuilding, kBuilt };
 
+  /// What one build_node() call built, added to the tallies once. A cut counts as an inner
+  /// node and its empty leaf as a leaf.
+  struct BuildTally {
+    std::uint64_t inner = 0, leaves = 0, prims = 0;
+  };
+
   void build_node(std::uint32_t index) const;
+  /// Builds node `index` over `task`, with its cuts, and small nodes' subtrees with them.
+  void build_task(std::uint32_t index, NodeTask task, BuildTally& tally) const;
+  /// What node `task` becomes: a leaf, a lookup in the buckets, or a partition of its refs.
+  NodeSplit split(const NodeTask& task) const;
   void build_top(std::uint32_t index) const;
   /// Most cuts above a node `depth` levels down, cuts above it counted.
   std::uint32_t cut_limit(std::uint32_t depth) const;
+  /// The first of `count` free slots for cuts, or kNoCutSlots when all are taken.
+  std::uint32_t claim_cut_slots(std::uint32_t count) const;
+  static constexpr std::uint32_t kNoCutSlots = ~0u;
 
   // Mutable: building on demand is an implementation detail of a logically const lookup.
   mutable std::vector<BihNode> nodes_;
   mutable std::vector<NodeTask> tasks_;
   mutable std::unique_ptr<std::atomic<std::uint8_t>[]> states_;
   mutable std::vector<std::uint32_t> prim_ids_;
+  /// The refs the nodes partition: the caller's, or laid_out_refs_.
   std::span<PrimRef> refs_;
+  std::vector<PrimRef> laid_out_refs_;
+  KeyBuckets buckets_;
   BihConfig config_;
   LazyLeafFill leaf_fill_;
   GlobalGrid grid_;
@@ -125,7 +151,11 @@ class LazyBih {
   mutable StripedTally inner_tally_;
   /// Leaves built (high 32 bits) and the triangles in them (low 32 bits).
   mutable StripedTally leaf_tally_;
-  /// The next free slot for cut pairs.
+  /// Each thread's block of cut slots [next, end) that it claimed and has not used yet, packed
+  /// as next | end << 32 so that one compare-exchange claims from it (on a line of its own,
+  /// but shared by threads beyond PerThread's stripes).
+  mutable PerThread<std::atomic<std::uint64_t>> cut_blocks_;
+  /// The next cut slot no block holds.
   alignas(64) mutable std::atomic<std::uint32_t> cut_slots_{0};
 };
 

@@ -34,6 +34,19 @@ struct NodeTask {
 /// all.
 NodeTask root_task(std::span<const PrimRef> refs, const BBox& bounds);
 
+/// What a split gathers of the refs on one side: the union of their boxes (whose sides on the
+/// split axis are the clip planes) and the OR and AND of their keys (the child's task's).
+struct RefsSummary {
+  BBox box;
+  std::uint32_t key_or = 0, key_and = ~0u;
+
+  RefsSummary& merge(const RefsSummary& other) {
+    box.extend(other.box);
+    key_or |= other.key_or, key_and &= other.key_and;
+    return *this;
+  }
+};
+
 /// What a task became. For an inner node, refs[begin, left.end) went left and
 /// refs[right.begin, end) went right.
 struct NodeSplit {
