@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "bihrt/bih/global_grid.hpp"
@@ -32,14 +34,18 @@ struct KeyedRefs {
   NodeTask root;
 };
 
-KeyedRefs keyed_refs(const Animation& animation) {
+KeyedRefs keyed_refs(std::span<const Face> faces, std::span<const Vec3> positions) {
   KeyedRefs keyed;
-  make_prim_refs(animation.faces(), animation.keyframe(0), keyed.refs);
+  make_prim_refs(faces, positions, keyed.refs);
   const BBox bounds = bounds_of(keyed.refs);
   keyed.grid = GlobalGrid(bounds);
   assign_keys(keyed.refs, keyed.grid);
   keyed.root = root_task(keyed.refs, bounds);
   return keyed;
+}
+
+KeyedRefs keyed_refs(const Animation& animation) {
+  return keyed_refs(animation.faces(), animation.keyframe(0));
 }
 
 /// Compares the buckets' split of every node they split below `task` with a partition of
@@ -61,10 +67,26 @@ int compare_splits(const KeyBuckets& buckets, std::vector<PrimRef>& partitioned,
          compare_splits(buckets, partitioned, grid, made.right);
 }
 
+/// A soup whose vertices include, every few triangles, NaN, far-off and duplicated ones, as the
+/// fuzzers' meshes do. (Vertices near the largest float would leave every key equal, and the
+/// buckets would decline: the second test.)
+std::vector<Vec3> extreme_positions(const Animation& soup) {
+  std::vector<Vec3> positions(soup.keyframe(0).begin(), soup.keyframe(0).end());
+  for (std::size_t i = 0; i < positions.size(); i += 37) positions[i].x = std::nanf("");
+  for (std::size_t i = 5; i < positions.size(); i += 53) positions[i].y = 8.0f;
+  for (std::size_t i = 9; i < positions.size(); i += 41) positions[i] = positions[i - 3];
+  return positions;
+}
+
 TEST(KeyBuckets, EverySplitTheyReadIsTheSplitAPartitionMakes) {
-  for (std::size_t count : {1500, 20000}) {
-    SCOPED_TRACE(count);
-    KeyedRefs keyed = keyed_refs(test::make_triangle_soup(count, 1, 0.0f, 5));
+  const Animation extreme_soup = test::make_triangle_soup(3000, 1, 0.0f, 9);
+  const std::vector<Vec3> extreme = extreme_positions(extreme_soup);
+  const Animation soups[] = {test::make_triangle_soup(1500, 1, 0.0f, 5),
+                             test::make_triangle_soup(20000, 1, 0.0f, 5)};
+  for (int which = 0; which < 3; ++which) {
+    SCOPED_TRACE(which);
+    KeyedRefs keyed =
+        which < 2 ? keyed_refs(soups[which]) : keyed_refs(extreme_soup.faces(), extreme);
     KeyBuckets buckets;
     std::vector<PrimRef> laid_out(keyed.refs.size());
     ASSERT_TRUE(buckets.lay_out(keyed.refs, keyed.root, laid_out));
