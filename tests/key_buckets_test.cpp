@@ -106,7 +106,7 @@ TEST(KeyBuckets, EverySplitTheyReadIsTheSplitAPartitionMakes) {
 
 TEST(KeyBuckets, DeclineFewRefsAndKeysThatAreAllEqual) {
   KeyBuckets buckets;
-  KeyedRefs few = keyed_refs(test::make_triangle_soup(100, 1, 0.0f, 5));
+  KeyedRefs few = keyed_refs(test::make_triangle_soup(10, 1, 0.0f, 5));
   std::vector<PrimRef> out(few.refs.size());
   EXPECT_FALSE(buckets.lay_out(few.refs, few.root, out));
   EXPECT_FALSE(buckets.splits(few.root));

@@ -13,8 +13,9 @@ namespace bihrt {
 
 namespace {
 
-/// Below this many refs the top of the tree is a few small partitions, not worth a layout.
-constexpr std::size_t kMinRefs = 1024;
+/// Below this many refs a layout would be mostly its fixed costs. Low, so that small meshes
+/// (most of the tests', and the OBJ fuzzer's) take the path that large ones take.
+constexpr std::size_t kMinRefs = 16;
 /// At most 2^12 buckets: each chunk's counters (16 KiB) stay in L1 while it counts or writes.
 constexpr int kMaxBits = 12;
 /// Buckets are made for about 2^3 refs each, were the refs spread evenly: a mesh's surface
