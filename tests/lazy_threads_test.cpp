@@ -31,7 +31,9 @@ namespace {
 
 TEST(LazyThreads, ThreadsStartedTogetherOnFreshTreesSeeTheEagerHits) {
   tbb::global_control workers(tbb::global_control::max_allowed_parallelism, 4);
-  constexpr int kThreads = 8;
+  // More threads than the tree's per-thread stripes (PerThread's 16), so that some share a
+  // stripe of cut slots and of tallies, as they do on larger machines.
+  constexpr int kThreads = 20;
   constexpr int kTrials = 8;
   const Animation soup = test::make_triangle_soup(6000, 4, 0.3f, 99);
   BihConfig config;
