@@ -30,7 +30,7 @@ constexpr std::size_t kChunks = 4;
 bool KeyBuckets::lay_out(std::span<const PrimRef> refs, const NodeTask& root,
                          std::span<PrimRef> out) {
   assert(out.size() == refs.size() && root.begin == 0 && root.end == refs.size());
-  bits_ = 0;
+  clear();
   const std::uint32_t differing = root.key_or ^ root.key_and;
   if (refs.size() < kMinRefs || differing == 0) return false;
   const int root_bit = split_bit(differing);

@@ -50,7 +50,8 @@ void LazyBih::reset(std::span<PrimRef> refs, const BBox& bounds, const GlobalGri
   first_cut_slot_ = std::uint32_t(node_slots);
   prim_ids_.resize(refs.size());
   bounds_ = bounds;
-  // The refs come with their keys, as with their boxes; sorting waits for the rays.
+  // The refs come with their keys, as with their boxes; beyond the buckets' top bits, sorting
+  // waits for the rays.
   grid_ = grid;
   tasks_[0] = root_task(refs, bounds_);
   refs_ = refs;

@@ -9,7 +9,7 @@
 //
 // Empty-space cuts (empty_space_cuts.hpp) are made with the node they stand above: the thread
 // that builds a node knows its region (carried in its task from its parent's planes and cuts)
-// and its refs' box (gathered by the parent's partition), and decides its cuts by the eager
+// and its refs' box (gathered by the parent's split), and decides its cuts by the eager
 // step's own rule (cut_choice.hpp). Node `index` then holds the first cut, the chain ends at the
 // node itself, and the cuts' pairs are claimed from a range of slots of their own, past the
 // 2n that the nodes proper can fill, so that only those need a task. Each thread claims them in
