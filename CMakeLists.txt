@@ -91,9 +91,10 @@ if(BIHRT_BUILD_FUZZERS)
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
-# The library: everything under src/ except optional components with their own target.
+# The library: everything under src/ except the components with a target of their own (the
+# Embree backend, the bench).
 file(GLOB_RECURSE bihrt_sources CONFIGURE_DEPENDS src/*.cpp)
-list(FILTER bihrt_sources EXCLUDE REGEX "/src/embree/")
+list(FILTER bihrt_sources EXCLUDE REGEX "/src/(embree|bench)/")
 # The packet kernels are compiled for AVX2 and AVX-512 in files of their own and chosen at run
 # time (include/bihrt/simd/isa.hpp), so one portable binary is fast on every x86-64 CPU.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
@@ -122,6 +123,15 @@ target_compile_options(bihrt PUBLIC -ffp-contract=off)
 target_compile_options(bihrt PUBLIC -fno-math-errno)
 set_target_properties(bihrt PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
+# The bench of `bihrt bench` (playbacks, their table, JSON and chart, the machine's facts): a
+# tool built on the library, not part of what a renderer links.
+file(GLOB bihrt_bench_library_sources CONFIGURE_DEPENDS src/bench/*.cpp)
+add_library(bihrt_bench STATIC ${bihrt_bench_library_sources})
+add_library(bihrt::bench ALIAS bihrt_bench)
+target_link_libraries(bihrt_bench PUBLIC bihrt
+                                  PRIVATE $<BUILD_INTERFACE:bihrt_warnings> $<BUILD_INTERFACE:bihrt_machine>)
+set_target_properties(bihrt_bench PROPERTIES EXPORT_NAME bench POSITION_INDEPENDENT_CODE ON)
+
 if(BIHRT_WITH_EMBREE)
   find_package(embree 3 REQUIRED)
   file(GLOB bihrt_embree_sources CONFIGURE_DEPENDS src/embree/*.cpp)
@@ -149,7 +159,7 @@ endif()
 # Installation: headers, the library and a package config for find_package(bihrt).
 include(CMakePackageConfigHelpers)
 install(DIRECTORY include/bihrt DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS bihrt EXPORT bihrtTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS bihrt bihrt_bench EXPORT bihrtTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(EXPORT bihrtTargets NAMESPACE bihrt:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/bihrt)
 configure_package_config_file(cmake/bihrtConfig.cmake.in ${PROJECT_BINARY_DIR}/bihrtConfig.cmake
                               INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/bihrt)
