@@ -126,9 +126,10 @@ LazyStrategy::LazyStrategy(const Animation& animation, const BihConfig& config)
 
 void LazyStrategy::prepare(float time) {
   frame_.blend(animation_, time);
-  make_keyed_prim_refs(animation_.faces(), frame_, refs_);
+  const RefsSummary summary = make_keyed_prim_refs(animation_.faces(), frame_, refs_);
   triangles_.resize(refs_.size());
-  tree_.reset(refs_, frame_.bounds, frame_.grid, config_, {&LazyStrategy::gather_leaf, this});
+  tree_.reset(refs_, summary, frame_.bounds, frame_.grid, config_,
+              {&LazyStrategy::gather_leaf, this});
 }
 
 void LazyStrategy::gather_leaf(void* self, std::span<const std::uint32_t> prim_ids,

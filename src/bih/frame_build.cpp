@@ -227,13 +227,19 @@ void BlendedFrame::blend(const Animation& animation, float time) {
   grid = GlobalGrid(bounds);
 }
 
-void make_keyed_prim_refs(std::span<const Face> faces, const BlendedFrame& frame,
-                          std::vector<PrimRef>& out) {
+RefsSummary make_keyed_prim_refs(std::span<const Face> faces, const BlendedFrame& frame,
+                                 std::vector<PrimRef>& out) {
   out.resize(faces.size());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, faces.size(), kGrain), [&](const auto& r) {
-    for (std::size_t i = r.begin(); i < r.end(); ++i)
-      out[i] = keyed_triangle_ref(faces, frame, std::uint32_t(i));
-  });
+  // Unions, ORs and ANDs come out the same in any order: the summary does not depend on how
+  // the range is split among the threads.
+  return tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, faces.size(), kGrain), RefsSummary{},
+      [&](const auto& r, RefsSummary summary) {
+        for (std::size_t i = r.begin(); i < r.end(); ++i)
+          summary.add(out[i] = keyed_triangle_ref(faces, frame, std::uint32_t(i)));
+        return summary;
+      },
+      [](RefsSummary a, const RefsSummary& b) { return a.merge(b); });
 }
 
 void build_frame_bih(std::span<const Face> faces, const BlendedFrame& frame,

@@ -32,8 +32,8 @@ std::size_t cut_slot_capacity(std::size_t n, const EmptySpaceCutConfig& config) 
 
 }  // namespace
 
-void LazyBih::reset(std::span<PrimRef> refs, const BBox& bounds, const GlobalGrid& grid,
-                    const BihConfig& config, LazyLeafFill leaf_fill) {
+void LazyBih::reset(std::span<PrimRef> refs, const RefsSummary& summary, const BBox& bounds,
+                    const GlobalGrid& grid, const BihConfig& config, LazyLeafFill leaf_fill) {
   config_ = config;
   leaf_fill_ = leaf_fill;
   // The nodes proper: the root at 0, and each inner node's children at twice the position of
@@ -53,7 +53,7 @@ void LazyBih::reset(std::span<PrimRef> refs, const BBox& bounds, const GlobalGri
   // The refs come with their keys, as with their boxes; beyond the buckets' top bits, sorting
   // waits for the rays.
   grid_ = grid;
-  tasks_[0] = root_task(refs, bounds_);
+  tasks_[0] = root_task(std::uint32_t(refs.size()), summary, bounds_);
   refs_ = refs;
   buckets_.clear();
   if (config.heuristic == SplitHeuristic::kGlobal) {

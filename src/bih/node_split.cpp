@@ -76,13 +76,18 @@ NodeSplit partition_at_bin(std::span<PrimRef> refs, const NodeTask& task, const 
 }  // namespace detail
 
 NodeTask root_task(std::span<const PrimRef> refs, const BBox& bounds) {
+  RefsSummary summary;
+  for (const PrimRef& r : refs) summary.add(r);
+  return root_task(static_cast<std::uint32_t>(refs.size()), summary, bounds);
+}
+
+NodeTask root_task(std::uint32_t count, const RefsSummary& summary, const BBox& bounds) {
   NodeTask task;
-  task.end = static_cast<std::uint32_t>(refs.size());
-  for (const PrimRef& r : refs) {
-    task.key_or |= r.key, task.key_and &= r.key;
-    // Not `bounds`, which may hold vertices no triangle uses.
-    task.box.extend(BBox{r.lo, r.hi});
-  }
+  task.end = count;
+  task.key_or = summary.key_or;
+  task.key_and = summary.key_and;
+  // The refs' box, not `bounds`, which may hold vertices no triangle uses.
+  task.box = summary.box;
   task.region = bounds;
   return task;
 }

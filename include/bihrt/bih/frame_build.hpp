@@ -17,6 +17,7 @@
 #include "bihrt/bih/bih_config.hpp"
 #include "bihrt/bih/bih_tree.hpp"
 #include "bihrt/bih/global_grid.hpp"
+#include "bihrt/bih/node_split.hpp"
 #include "bihrt/bih/prim_ref.hpp"
 #include "bihrt/bih/triangle_leaf.hpp"
 
@@ -30,9 +31,11 @@ struct BlendedFrame {
   void blend(const Animation& animation, float time);
 };
 
-/// Refs of every triangle of the frame, their keys set: the lazy tree's input.
-void make_keyed_prim_refs(std::span<const Face> faces, const BlendedFrame& frame,
-                          std::vector<PrimRef>& out);
+/// Refs of every triangle of the frame, their keys set: the lazy tree's input. Returns their
+/// summary (box and key bits), gathered in the same parallel pass, for the root's task
+/// (root_task()).
+RefsSummary make_keyed_prim_refs(std::span<const Face> faces, const BlendedFrame& frame,
+                                 std::vector<PrimRef>& out);
 
 /// The eager strategy's tree of the frame: the BIH that build_bih() makes of the frame's refs,
 /// with the triangles' ids in tree.prim_ids and their vertices in leaf order in `triangles`

@@ -72,13 +72,14 @@ struct LazyLeafFill {
 
 class LazyBih {
  public:
-  /// Starts a new tree over `refs`, whose box is `bounds` and whose keys are set for `grid`
-  /// (the grid of `bounds`). The tree lays the refs out in storage of its own when its buckets
-  /// pay, and otherwise reorders them in place as nodes are built (so they must outlive the
-  /// frame). Nodes of more than config.parallel_threshold triangles are built at once, in
-  /// parallel; the rest wait for the rays. Not thread-safe: call between frames.
-  void reset(std::span<PrimRef> refs, const BBox& bounds, const GlobalGrid& grid,
-             const BihConfig& config, LazyLeafFill leaf_fill = {});
+  /// Starts a new tree over `refs`, whose summary is `summary` (make_keyed_prim_refs() gives
+  /// both), whose box is `bounds` and whose keys are set for `grid` (the grid of `bounds`). The
+  /// tree lays the refs out in storage of its own when its buckets pay, and otherwise reorders
+  /// them in place as nodes are built (so they must outlive the frame). Nodes of more than
+  /// config.parallel_threshold triangles are built at once, in parallel; the rest wait for the
+  /// rays. Not thread-safe: call between frames.
+  void reset(std::span<PrimRef> refs, const RefsSummary& summary, const BBox& bounds,
+             const GlobalGrid& grid, const BihConfig& config, LazyLeafFill leaf_fill = {});
 
   /// Node `index`, built first if no ray has reached it yet. Thread-safe.
   const BihNode& node(std::uint32_t index) const {

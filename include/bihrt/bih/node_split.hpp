@@ -30,10 +30,6 @@ struct NodeTask {
   std::uint32_t size() const { return end - begin; }
 };
 
-/// The root task over all refs, whose keys must be set; `bounds`, the root's region, holds them
-/// all.
-NodeTask root_task(std::span<const PrimRef> refs, const BBox& bounds);
-
 /// What a split gathers of the refs on one side: the union of their boxes (whose sides on the
 /// split axis are the clip planes) and the OR and AND of their keys (the child's task's).
 struct RefsSummary {
@@ -45,7 +41,19 @@ struct RefsSummary {
     key_or |= other.key_or, key_and &= other.key_and;
     return *this;
   }
+  RefsSummary& add(const PrimRef& ref) {
+    box.extend(BBox{ref.lo, ref.hi});
+    key_or |= ref.key, key_and &= ref.key;
+    return *this;
+  }
 };
+
+/// The root task over all refs, whose keys must be set; `bounds`, the root's region, holds them
+/// all.
+NodeTask root_task(std::span<const PrimRef> refs, const BBox& bounds);
+/// The same task from the `count` refs' summary, where their maker gathered it as it made them
+/// (make_keyed_prim_refs()): no pass of its own over the refs.
+NodeTask root_task(std::uint32_t count, const RefsSummary& summary, const BBox& bounds);
 
 /// What a task became. For an inner node, refs[begin, left.end) went left and
 /// refs[right.begin, end) went right.
