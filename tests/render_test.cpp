@@ -11,6 +11,7 @@
 #include "bihrt/brute_force.hpp"
 #include "bihrt/render/camera.hpp"
 #include "bihrt/render/png.hpp"
+#include "bihrt/strategies.hpp"
 #include "temp_dir.hpp"
 #include "test_scenes.hpp"
 
@@ -181,6 +182,43 @@ TEST(Render, ChecksumAndImageDoNotDependOnThreadsSchedulerOrTiles) {
   EXPECT_EQ(sa.checksum, prim_checksum(a.prim_ids()));
   // The same frame again, through the reused buffers.
   EXPECT_EQ(a.render(brute, 0.7f).checksum, sa.checksum);
+}
+
+// A mesh of many vertices a few pixels wide: the first frame blends every vertex's normal, the
+// next ones only the hits' corners (Renderer::normals_per_hit), and the images must not tell.
+TEST(Render, NormalsBlendedPerHitShadeAsNormalsBlendedPerVertex) {
+  const Animation sphere = test::make_sphere(64, 128, 1.0f, 3);
+  RenderOptions options = sized(40, 40);
+  options.shadows = true;
+  options.ao_samples = 2;
+  auto eager = make_strategy("eager", sphere);
+  ASSERT_TRUE(eager) << eager.error().message;
+  Strategy& strategy = **eager;
+  for (const float time : {0.7f, 1.3f}) {
+    Renderer renderer = must_create(sphere, frame_bounds(sphere.union_bounds(), 1.5f), options);
+    strategy.prepare(time);
+    const FrameStats first = renderer.render(strategy, time);
+    EXPECT_FALSE(renderer.normals_per_hit());
+    ASSERT_LT(3 * first.primary_hits, sphere.vertex_count());
+    const std::vector<Rgb8> image(renderer.image().pixels().begin(),
+                                  renderer.image().pixels().end());
+    const FrameStats again = renderer.render(strategy, time);
+    EXPECT_TRUE(renderer.normals_per_hit());
+    EXPECT_GT(again.primary_hits, 100u);
+    EXPECT_EQ(again.checksum, first.checksum);
+    EXPECT_TRUE(std::ranges::equal(renderer.image().pixels(), image)) << "at T = " << time;
+  }
+}
+
+// A mesh with fewer vertices than hits blends them all, once.
+TEST(Render, NormalsAreBlendedPerVertexWhereHitsOutnumberVertices) {
+  const Animation sphere = test::make_sphere(6, 8, 1.0f, 2);
+  Renderer renderer = must_create(sphere, frame_bounds(sphere.union_bounds(), 1.5f), sized(40, 40));
+  BruteForceStrategy brute(sphere);
+  brute.prepare(0.5f);
+  renderer.render(brute, 0.5f);
+  renderer.render(brute, 0.5f);
+  EXPECT_FALSE(renderer.normals_per_hit());
 }
 
 // What `bihrt render` under mpirun relies on: every process renders one part of the tiles and

@@ -197,8 +197,13 @@ FrameStats Renderer::render_pass(const Strategy& strategy) {
   scheduler_->for_each_tile(share_tiles_.size(), trace);
   const auto traced = Clock::now();
 
-  // Under motion blur each hit blends its own normals (surface_point).
-  if (!motion_blurred()) animation_->blend_normals(time_, normals_);
+  // Each hit blends its corners' normals itself under motion blur (the hits' own times), and
+  // where there are far fewer hits than vertices (a mesh a few pixels wide: Ben from afar hits
+  // 1,000 pixels of 40,000 at 200x200, and blending its 40,000 normals cost 12% of such a
+  // frame); otherwise every vertex's normal is blended once. The same floats either way.
+  normals_per_hit_ =
+      motion_blurred() || (hits_last_pass_ && 3 * *hits_last_pass_ < animation_->vertex_count());
+  if (!normals_per_hit_) animation_->blend_normals(time_, normals_);
   auto shade = [&](std::size_t tile, std::size_t slot) {
     assert(slot < slots_.size());
     shade_tile(strategy, share_tiles_[tile], slots_[slot]);
@@ -215,6 +220,7 @@ FrameStats Renderer::render_pass(const Strategy& strategy) {
     stats.primary_hits += tally.hits;
     stats.checksum += tally.checksum;
   }
+  hits_last_pass_ = stats.primary_hits;
   return stats;
 }
 
@@ -297,7 +303,7 @@ Renderer::SurfacePoint Renderer::surface_point(int x, int y, const Hit& hit) con
   const auto end = animation_->pair_end(at.pair);
   const auto corner = [&](int k) { return lerp(start[face[k]], end[face[k]], at.t); };
   const auto normal = [&](int k) {
-    return motion_blurred() ? animation_->blended_normal(face[k], at) : normals_[face[k]];
+    return normals_per_hit_ ? animation_->blended_normal(face[k], at) : normals_[face[k]];
   };
   const Vec3 c0 = corner(0);
   const Vec3 geometric =

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -104,6 +105,10 @@ class Renderer {
 
   /// Whether the shutter is open (RenderOptions::shutter > 0).
   bool motion_blurred() const { return options_.shutter > 0.0f; }
+  /// Whether the last pass blended each hit's corner normals for it (under motion blur, or
+  /// where the pass before hit fewer than a third as many pixels as the mesh has vertices)
+  /// rather than every vertex's normal once: the image is the same either way.
+  bool normals_per_hit() const { return normals_per_hit_; }
 
   /// The last frame.
   const Image& image() const { return image_; }
@@ -203,7 +208,11 @@ class Renderer {
   std::vector<TileTally> tallies_;
   std::vector<Hit> hits_;  // tile by tile, see Tile::first
   std::vector<std::uint32_t> prim_ids_;
-  std::vector<Vec3> normals_;            // vertex normals blended to the frame's time
+  std::vector<Vec3> normals_;  // vertex normals blended to the frame's time
+  // Whether this pass's hits blend their corners' normals themselves instead of reading
+  // normals_ (normals_per_hit()), and the hits of the pass before, which decide it.
+  bool normals_per_hit_ = false;
+  std::optional<std::size_t> hits_last_pass_;
   std::vector<Rgb8> background_;         // per row: the gradient costs three divisions per pixel
   std::vector<Vec3> colour_sums_;        // per pixel, row-major, in linear light (motion blur only)
   std::vector<Vec3> background_linear_;  // background_ in linear light (motion blur only)
