@@ -21,12 +21,14 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <iterator>
 #include <memory>
 #include <span>
 #include <string_view>
 #include <vector>
 
 #include "bihrt/animation.hpp"
+#include "bihrt/bih/bih_config.hpp"
 #include "bihrt/bih/traversal.hpp"
 #include "bihrt/brute_force.hpp"
 #include "bihrt/ray.hpp"
@@ -73,10 +75,16 @@ class Agreement {
         reference_(animation),
         compare_(comparable(animation)),
         positions_(animation.vertex_count()) {
+    // A fuzzer's meshes are small: under the default leaves of up to 16 triangles most would
+    // be a leaf or two. The leaf size goes by the triangle count instead, so that inputs
+    // build deep trees (bucket splits, partitions, cuts) as well as the default's.
+    const std::uint32_t leaf_sizes[] = {1, 2, 4, default_max_leaf_size()};
+    BihConfig config;
+    config.max_leaf_size = leaf_sizes[animation.triangle_count() % std::size(leaf_sizes)];
     for (std::string_view name : strategy_names()) {
       if (name == "brute-force") continue;
-      auto strategy = make_strategy(name, animation);
-      if (!strategy) std::abort();  // every listed name makes a strategy with the default config
+      auto strategy = make_strategy(name, animation, config);
+      if (!strategy) std::abort();  // every listed name makes a strategy with this config
       strategies_.push_back(std::move(strategy).value());
     }
   }

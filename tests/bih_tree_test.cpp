@@ -132,6 +132,9 @@ TEST(BihTree, EagerGeneralAndLazyBuildsMakeOneTreeOnTheDoll) {
   const auto doll = make_builtin_animation("doll");
   ASSERT_TRUE(doll);
   for (float time : {0.0f, 7.25f, 28.0f}) expect_one_tree(*doll, time);
+  BihConfig small_leaves;  // deeper trees than the packet paths' default leaves make
+  small_leaves.max_leaf_size = 2;
+  expect_one_tree(*doll, 7.25f, small_leaves);
   BihConfig small_parallel_tasks;  // many parallel tasks, each claiming its own node blocks
   small_parallel_tasks.parallel_threshold = 64;
   expect_one_tree(*doll, 13.5f, small_parallel_tasks);

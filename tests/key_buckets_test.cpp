@@ -52,7 +52,9 @@ KeyedRefs keyed_refs(const Animation& animation) {
 /// `partitioned` (the layout's copy); returns how many nodes it compared.
 int compare_splits(const KeyBuckets& buckets, std::vector<PrimRef>& partitioned,
                    const GlobalGrid& grid, const NodeTask& task) {
-  const BihConfig config;
+  // Leaves of one triangle: every split the buckets can make is compared.
+  BihConfig config;
+  config.max_leaf_size = 1;
   if (task.size() <= config.max_leaf_size || !buckets.splits(task)) return 0;
   const NodeSplit read = buckets.split(task, grid);
   const NodeSplit made = split_node(partitioned, task, config, grid);

@@ -39,6 +39,8 @@ TEST(LazyThreads, ThreadsStartedTogetherOnFreshTreesSeeTheEagerHits) {
   BihConfig config;
   // Several levels of nodes over the threshold: prepare() builds the top of the tree in TBB tasks.
   config.parallel_threshold = 700;
+  // Small leaves, so that the threads race for many nodes below the top.
+  config.max_leaf_size = 4;
   ASSERT_GT(soup.triangle_count(), 4 * config.parallel_threshold);
   config.cuts.min_rays_per_triangle = 0;  // eager's tree cut in every frame, as the lazy one is
   EagerStrategy eager(soup, config);      // the lazy tree expands to eager's, cuts included

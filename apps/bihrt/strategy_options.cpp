@@ -41,7 +41,8 @@ void add_strategy_options(CLI::App& command, StrategyOptions& options, bool with
   command
       .add_option("--leaf-size", options.bih.max_leaf_size,
                   "Most triangles in a BIH leaf, in the trees built by the global heuristic "
-                  "(eager, lazy, refit, precomputed)")
+                  "(eager, lazy, refit, precomputed). Default: 16 where packets trace the rays "
+                  "(AVX2, AVX-512), 4 on the scalar path (BIHRT_ISA=scalar)")
       ->check(CLI::Range(1u, 64u))
       ->capture_default_str();
   command

@@ -103,9 +103,12 @@ namespace {
 
 /// At most this many triangles, a node's whole subtree is built with it: a reached node this
 /// small has most of its leaves reached too, and built in one go its nodes skip what each lazy
-/// node pays (a locked exchange, a task written and read back, a tally). 8 (a node and its
-/// leaves, mostly) measured 1-4% faster than none on every built-in; 24 or more slower on Ben
-/// at 200x200 (nodes no ray reaches, built).
+/// node pays (a locked exchange, a task written and read back, a tally). With leaves of up to
+/// 4 triangles, 8 (a node and its leaves, mostly) measured 1-4% faster than none on every
+/// built-in, 24 or more slower on Ben at 200x200 (nodes no ray reaches, built). Under the
+/// packet paths' leaves of 16 (default_max_leaf_size()) such nodes are leaves already, and 32
+/// or 64 measured level on the doll and the hand, 2-6% slower on Ben: it serves small
+/// --leaf-size values.
 constexpr std::uint32_t kWholeSubtreeSize = 8;
 
 }  // namespace

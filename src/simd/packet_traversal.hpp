@@ -503,9 +503,9 @@ LaneBits lanes_hitting_leaf(LaneBits open, const Triangles& triangles, std::uint
 }
 
 /// Leaves of fewer triangles than this are always tested triangle by triangle: a packet's
-/// tests of successive triangles are independent and overlap in the pipeline, and at the global
-/// heuristic's leaves of up to 4 triangles that beat putting them in lanes first
-/// (`trace_bench`'s occlusion rays on eager trees, 200x200 and 800x800).
+/// tests of successive triangles are independent and overlap in the pipeline, and at leaves of
+/// up to 4 triangles that beat putting them in lanes first (`trace_bench`'s occlusion rays on
+/// eager trees, 200x200 and 800x800, when the global heuristic's leaves held at most 4).
 inline constexpr std::uint32_t kRayByRayMinTriangles = 5;
 
 /// Whether the lanes `lanes` test a leaf of `count` triangles in fewer steps ray by ray (each

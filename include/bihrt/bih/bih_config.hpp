@@ -5,6 +5,18 @@
 
 namespace bihrt {
 
+/// The default leaf size of the global heuristic's trees on the ray kernels this machine runs
+/// (simd/isa.hpp's active_isa()): 16 triangles where packets trace them (AVX2 and AVX-512), 4
+/// on the scalar path. A packet tests a leaf's triangles one after another against all its
+/// lanes, predictably, where every node step is two mispredictable branches; so larger leaves
+/// and fewer nodes pay there, and building or refitting fewer nodes pays on every path. One
+/// ray at a time, a triangle costs several node steps. `bihrt bench --strategies eager,lazy,refit
+/// --leaf-size N`, two alternated runs on AVX-512: 16 against 4, eager at 200x200 1.09x-1.37x
+/// (Ben), refit 1.05x-1.32x (Ben), lazy 1.02x-1.12x, at 800x800 0.99x-1.20x; 8, 12 and 24
+/// measured between or level; on AVX2 (BIHRT_ISA=avx2) 16 beat 8 and 4 alike; on the scalar
+/// path 16 was 12-15% slower than 4. Hits do not depend on it (any valid tree finds the same).
+std::uint32_t default_max_leaf_size();
+
 /// How an inner node's split plane is chosen.
 enum class SplitHeuristic : std::uint8_t {
   /// Wächter & Keller 2006, sec. 2.1: halve the global candidate box on its longest axis. No
@@ -50,8 +62,8 @@ inline constexpr std::uint32_t kAutoSubIntervals = 0;
 
 struct BihConfig {
   /// A node with at most this many triangles becomes a leaf (trees by the global heuristic:
-  /// the per-frame ones, and precomputed's).
-  std::uint32_t max_leaf_size = 4;
+  /// the per-frame ones, and precomputed's); default_max_leaf_size() unless set.
+  std::uint32_t max_leaf_size = default_max_leaf_size();
   /// The same for trees built by the SAH, once (precomputed-sah's, the still parts'): the SAH
   /// makes a leaf of at most this many only where no split pays, and there bigger leaves
   /// pay. Eight against four, in trace_bench (one thread, medians of 3 alternated runs): the
