@@ -98,12 +98,14 @@ class EagerStrategy : public Strategy {
 class RefitStrategy final : public EagerStrategy {
  public:
   /// Rebuild once the refitted tree's cost exceeds the freshly built tree's by this factor.
-  /// Measured on the built-ins (bihrt bench, alternated): against 1.25, 1.1 made the hand 4%
-  /// faster at 200x200 and 7% at 800x800 (its refitted tree traced 1.1-1.3x slower than a
-  /// new one), and the others level (Ben's tree never loosens that far); 1.05 rebuilt so often
-  /// that the hand lost half of that again. (1.5 had let the hand's tree loosen until it traced
-  /// 1.7x slower than eager's.)
-  static constexpr double kRebuildGrowth = 1.1;
+  /// Measured on the built-ins (bihrt bench --strategies refit, alternated): with leaves of up
+  /// to 16 triangles (default_max_leaf_size()), 1.2 made the hand 5% faster at 200x200 than 1.1
+  /// (1134, 1118, 1133 -> 1208, 1172, 1189 fps in three rounds with embree-refit beside it),
+  /// level at 800x800 and on the others; 1.3 and 1.5 lost it again at both sizes (the hand at
+  /// 800x800 143 -> 132), 1.05 lost 3% at 200x200 and 6% at 800x800. (With leaves of 4, 1.1 had
+  /// beaten 1.25 by 4% and 7% on the hand, and 1.5 had let its tree loosen until it traced 1.7x
+  /// slower than eager's.)
+  static constexpr double kRebuildGrowth = 1.2;
   /// Choose the cuts afresh once the refitted tree's cost exceeds its cost at the last choice
   /// by this factor: about once between builds. Choosing them every frame doubled the prepare
   /// (`bih_build_bench --benchmark_filter=prepare/refit/`: Ben 3.7 against 1.7 ms, the
