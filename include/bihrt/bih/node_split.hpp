@@ -41,6 +41,9 @@ struct RefsSummary {
     key_or |= other.key_or, key_and &= other.key_and;
     return *this;
   }
+  /// One ref more, as make_keyed_prim_refs() gathers them. (The partitions' four-wide
+  /// detail::SideFacts in its place made that pass 1.5x slower: `bih_build_bench
+  /// --benchmark_filter=prepare/lazy/`, Ben 0.44 against 0.70 ms, alternated twice.)
   RefsSummary& add(const PrimRef& ref) {
     box.extend(BBox{ref.lo, ref.hi});
     key_or |= ref.key, key_and &= ref.key;
