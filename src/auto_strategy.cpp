@@ -67,11 +67,14 @@ std::optional<AutoChoice> unmeasured(const AutoEstimates& estimates,
   return pick;
 }
 
-// The frames a loser predicted `ratio` times dearer than the best may idle before it is
-// measured again, having been measured in `frames_measured` frames.
-double remeasure_period(double ratio, std::uint32_t frames_measured) {
-  if (frames_measured <= 1) return ratio < kAutoColdFactor ? 1.0 : double(kAutoRemeasureFrames);
-  return std::clamp((ratio - 1.0) / kAutoRemeasureShare, double(kAutoRemeasureFrames),
+// The frames a loser predicted `ratio` times dearer than the best frame of `best_ms` may idle
+// before it is measured again: its re-measurement costs ratio - 1 best frames' worth, and its
+// catch-up on coming back.
+double remeasure_period(double ratio, const InnerEstimate& loser, double best_ms) {
+  if (loser.frames_measured <= 1)
+    return ratio < kAutoColdFactor ? 1.0 : double(kAutoRemeasureFrames);
+  const double catch_up = best_ms > 0.0 ? loser.catch_up_ms / best_ms : 0.0;
+  return std::clamp((ratio - 1.0 + catch_up) / kAutoRemeasureShare, double(kAutoRemeasureFrames),
                     double(kAutoMaxRemeasureFrames));
 }
 
@@ -133,8 +136,7 @@ AutoDecision choose_among(const AutoEstimates& estimates) {
     const auto ms = predicted_frame_ms(estimates, c);
     if (c == best || !ms || !could_win(estimates, c, best_ms, least_trace)) continue;
     const double ratio = best_ms > 0.0 ? *ms / best_ms : 1.0;
-    if (double(estimates[c].frames_idle) < remeasure_period(ratio, estimates[c].frames_measured))
-      continue;
+    if (double(estimates[c].frames_idle) < remeasure_period(ratio, estimates[c], best_ms)) continue;
     if (!due || estimates[c].frames_idle > estimates[*due].frames_idle) due = c;
   }
   if (due) return {*due, AutoReason::kRemeasure, {}};
@@ -205,6 +207,9 @@ void record_auto_frame(AutoEstimates& estimates, AutoChoice served, const FrameM
   // 0.3) is the price of measuring it again, not of serving it: taken as its prepare, it kept
   // refit idle for the rest of a fly-through.
   const bool caught_up = frame.prepare_rebuilt && !consecutive;
+  if (!consecutive)
+    inner.catch_up_ms =
+        caught_up && inner.prepare_ms ? std::max(0.0, frame.prepare_ms - *inner.prepare_ms) : 0.0;
   if (!(caught_up && inner.prepare_ms)) update(inner.prepare_ms, frame.prepare_ms, smoothed);
   if (resized)
     for (const AutoChoice c : kAutoChoices)

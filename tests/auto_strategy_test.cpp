@@ -304,6 +304,16 @@ TEST(AutoDecision, RemeasuresALoserSoonerTheCloserItIs) {
   EXPECT_EQ(decide_auto_strategy(e).choice, AutoChoice::kPrecomputed);
   e[AutoChoice::kEager].frames_idle = 50;
   EXPECT_EQ(decide_auto_strategy(e).choice, AutoChoice::kEager);
+  // One whose last frame back caught up for 3.24 ms (0.2 of the best frame) waits longer:
+  // (0.198 + 0.2) / kAutoRemeasureShare, 99.5 frames.
+  e[AutoChoice::kEager].catch_up_ms = 3.24;
+  EXPECT_EQ(decide_auto_strategy(e).choice, AutoChoice::kPrecomputed);
+  e[AutoChoice::kEager].frames_idle = 99;
+  EXPECT_EQ(decide_auto_strategy(e).choice, AutoChoice::kPrecomputed);
+  e[AutoChoice::kEager].frames_idle = 100;
+  EXPECT_EQ(decide_auto_strategy(e).choice, AutoChoice::kEager);
+  e[AutoChoice::kEager].catch_up_ms = 0.0;
+  e[AutoChoice::kEager].frames_idle = 50;
   // Of several due, the one idle longest.
   e[AutoChoice::kRefit].frames_idle = 51;
   EXPECT_EQ(decide_auto_strategy(e).choice, AutoChoice::kRefit);
@@ -434,13 +444,18 @@ TEST(AutoDecision, RecordingKeepsThePrepareOfOneBackFromIdlingThatCaughtUp) {
   record_auto_frame(e, AutoChoice::kRefit, {1000, 1.2, 4.5, true});
   EXPECT_DOUBLE_EQ(*refit.prepare_ms, 0.3);
   EXPECT_DOUBLE_EQ(*refit.ms_per_ray, 1.2e-3);
+  // What it cost beyond that figure is the price of its coming back.
+  EXPECT_DOUBLE_EQ(refit.catch_up_ms, 4.2);
   // Frame after frame, a rebuild is part of the cost, and averaged in.
   record_auto_frame(e, AutoChoice::kRefit, {1000, 1.0, 4.5, true});
   EXPECT_DOUBLE_EQ(*refit.prepare_ms, 0.3 + kAutoSmoothing * (4.5 - 0.3));
-  // Back from idling without a rebuild: the new figure replaces the old.
+  EXPECT_DOUBLE_EQ(refit.catch_up_ms, 4.2);
+  // Back from idling without a rebuild: the new figure replaces the old, and coming back cost
+  // nothing extra.
   record_auto_frame(e, AutoChoice::kPrecomputed, {1000, 1.0, 0.0});
   record_auto_frame(e, AutoChoice::kRefit, {1000, 1.0, 0.5});
   EXPECT_DOUBLE_EQ(*refit.prepare_ms, 0.5);
+  EXPECT_DOUBLE_EQ(refit.catch_up_ms, 0.0);
   // With no figure yet, even one that caught up is taken: there is nothing better.
   AutoEstimates fresh;
   record_auto_frame(fresh, AutoChoice::kPrecomputed, {1000, 1.0, 0.0});

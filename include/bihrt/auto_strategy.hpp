@@ -54,9 +54,12 @@ std::string_view auto_choice_name(AutoChoice choice);
 /// loser 25% dearer every 62, one 2x as dear every 250. (The square of r times 16, the rule
 /// before, cost up to 1/64 of every frame per loser: 3% of the doll's 200x200 frames in a
 /// simulation with its measured costs, against 1.3% now; the tests' frame loops say how it
-/// follows a changing view.) A loser measured in one frame only is re-checked after
-/// kAutoRemeasureFrames whatever its cost: a first frame runs on cold caches, and its figure
-/// may be twice the true one.
+/// follows a changing view.) A loser whose last frame back caught up on the frames it missed
+/// (InnerEstimate::catch_up_ms) counts that extra prepare as well: refit, back on the fairy at
+/// 200x200, rebuilt its tree in about 1 ms, with frames of 1.4 ms against the pair trees' 1.2,
+/// and was re-measured every 33 frames for 13% dearer. A loser measured in one frame only is
+/// re-checked after kAutoRemeasureFrames whatever its cost: a first frame runs on cold caches,
+/// and its figure may be twice the true one.
 inline constexpr double kAutoRemeasureShare = 0.004;
 inline constexpr std::uint32_t kAutoRemeasureFrames = 16;
 inline constexpr std::uint32_t kAutoMaxRemeasureFrames = 256;
@@ -103,6 +106,10 @@ struct InnerEstimate {
   std::uint32_t frames_idle = kAutoNeverServed;  ///< frames since it last served (0: the last)
   std::uint32_t frames_measured = 0;             ///< frames whose rays it traced and timed
   bool hiccup = false;  ///< its last measured frame's cost per ray was left out (kAutoHiccupFactor)
+  /// What its last frame back from idling cost to prepare beyond prepare_ms, when that prepare
+  /// caught up on the frames it missed (refit's rebuild; FrameMeasurement::prepare_rebuilt), or
+  /// 0: part of what measuring it again costs, so it lengthens its remeasurement period.
+  double catch_up_ms = 0.0;
   /// The strategy that served right after it last did, and that one's cost per ray then: its
   /// change since scales ms_per_ray while this one idles.
   std::optional<AutoChoice> successor;
@@ -171,7 +178,7 @@ inline AutoChoice choose_auto_strategy(const AutoEstimates& estimates) {
 /// at least one frame old, so that a re-measurement can reverse the decision at once. A lone
 /// frame that traced kAutoHiccupFactor times dearer than predicted leaves the figure at the
 /// prediction, and a rebuild on a frame back from idling (FrameMeasurement::prepare_rebuilt)
-/// leaves a measured prepare figure as it was.
+/// leaves a measured prepare figure as it was, its excess kept as catch_up_ms.
 void record_auto_frame(AutoEstimates& estimates, AutoChoice served, const FrameMeasurement& frame);
 
 /// The strategy named "auto". Costs are measured on the batch calls only, which the renderer
