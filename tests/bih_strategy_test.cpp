@@ -334,9 +334,10 @@ TEST(BihStrategies, PrecomputedTreesTraceASnapshotAfterABusyFrameWithTheSameHits
       BruteForceStrategy reference(soup);
       reference.prepare(time);
       // Enough rays for a snapshot to pay, as a frame of a large image has (a third or more of
-      // the test rays hit).
+      // the test rays hit: four times the hits needed).
       const auto rays = test::make_test_rays(
-          soup, time, 3 * PrecomputedStrategy::kSnapshotHitsPerTriangle * soup.triangle_count(), 3);
+          soup, time, 12 * PrecomputedStrategy::kSnapshotHitsPerTriangle * soup.triangle_count(),
+          3);
       const test::Answers want = test::answers_of(reference, rays);
       std::string first;
       // The first frame at this time: blending as it goes, or (after a busy frame at another

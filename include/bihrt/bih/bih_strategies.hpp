@@ -203,10 +203,16 @@ class PrecomputedStrategy final : public Strategy {
   /// Whether this frame's rays at the prepared time trace the pair tree's snapshot.
   bool traces_snapshot() const { return snapshot_.holds(prepared_); }
   /// Hits per triangle of the pair tree (occlusion rays all count) that a frame's batches must
-  /// find for the next frame to take a snapshot. On the hand, a snapshot costs about 20 ns of
-  /// CPU per triangle (`bih_build_bench --benchmark_filter=snapshot/`) and saves about 6 ns per
-  /// hitting ray (`trace_bench`, with and without): even from about 3.5 hits per triangle.
-  static constexpr std::size_t kSnapshotHitsPerTriangle = 4;
+  /// find for the next frame to take a snapshot. Inside a frame a snapshot costs about 6 ns per
+  /// triangle (the hand's 15,800 in 0.09 ms of the build column; `bih_build_bench
+  /// --benchmark_filter=snapshot/` 0.053 ms) and saves 10-15 ns per hitting ray (`bihrt bench`'s
+  /// trace and shade ms with and without: the hand at 800x800, 3.4 hits per triangle, 0.55 ms of
+  /// its 5.1 ms trace; its secondary rays at 200x200, 1.3 per triangle, 0.29 ms): even near 0.4.
+  /// Below it, the hand's primary rays at 200x200 (0.2) spent 0.085 ms to save 0.05; at 1 the
+  /// fairy's secondary rays (1.4 per triangle of its moving part) come out level, and at 4, the
+  /// figure before snapshots got cheaper, the hand at 800x800 and every 200x200 frame with
+  /// ambient occlusion went without.
+  static constexpr std::size_t kSnapshotHitsPerTriangle = 1;
   KeyframeTime locate(float time) const { return animation_.locate(time); }
   /// The tree of `at` as traversal sees it at that time: planes blended to it.
   BlendedPlaneNodes nodes_at(const KeyframeTime& at) const {
