@@ -39,13 +39,15 @@ struct EmptySpaceCutConfig {
   /// Only nodes with at least this many triangles get cuts.
   std::uint32_t min_triangles = 5;
   /// Eager cuts a frame's tree only when the frame before traced at least this many rays per
-  /// triangle in batches, or none (no rays to go by: a first frame); 0: every frame. The cuts cost
-  /// about what the rays of a frame at 8 rays per triangle save: bihrt bench with and without
-  /// --max-cuts 0 measured 0.7 ms of cuts against 0.65 ms saved on Ben at 800x800 (8 rays
-  /// per triangle), 0.08 against 0.01 on the doll at 200x200 (7), 0.3 against 1.1 on the hand
-  /// at 800x800 (40). The lazy tree, which cuts as it builds, and refit's, which chooses its
-  /// cuts about once between builds, always cut.
-  std::uint32_t min_rays_per_triangle = 8;
+  /// triangle in batches, or none (no rays to go by: a first frame); 0: every frame. Ben at
+  /// 200x200 traces half a ray per triangle, and its cuts cost 0.2 ms of prepare to save 0.1 of
+  /// tracing; the hand there traces 2.5 and the doll 7, whose cuts cost 0.04 and 0.02 ms and
+  /// save 0.13 and 0.11 (`bihrt bench --strategies eager --cut-min-rays 8|2`, alternated twice:
+  /// the doll 1541, 1566 -> 1818, 1806 fps, the hand 1107 -> 1232; on the scalar path 432 ->
+  /// 731 and 315 -> 497; the rest level). 8, the figure before, was measured with leaves of 4,
+  /// whose trees have more nodes to cut. The lazy tree, which cuts as it builds, and refit's,
+  /// which chooses its cuts about once between builds, always cut.
+  std::uint32_t min_rays_per_triangle = 2;
 };
 
 /// Whether make_strategy() traces an animation's still triangles in a tree of their own, built
