@@ -29,6 +29,21 @@ BihConfig without_cuts() {
   return config;
 }
 
+/// The default cuts, but above nodes of 5 triangles or more, leaves included. By default only
+/// the nodes that split get cuts, and in a soup of small triangles those seldom overhang theirs:
+/// the tests that check the cuts' machinery want many.
+EmptySpaceCutConfig cuts_above_small_nodes() {
+  EmptySpaceCutConfig cuts;
+  cuts.min_triangles = 5;
+  return cuts;
+}
+
+BihConfig with_cuts_above_small_nodes() {
+  BihConfig config;
+  config.cuts = cuts_above_small_nodes();
+  return config;
+}
+
 BBox box_of(const TriangleVertices& v) {
   return BBox::of_point(v.a).extend(v.b).extend(v.c);
 }
@@ -254,7 +269,7 @@ TEST(EmptySpaceCuts, ADiagonalStripIsCutAndItsCostFalls) {
 
 TEST(EmptySpaceCuts, EagerCutsAFrameOnlyAfterAFrameOfEnoughRays) {
   const Animation soup = test::make_triangle_soup(3000, 3, 0.2f, 23);
-  EagerStrategy eager(soup, {});
+  EagerStrategy eager(soup, with_cuts_above_small_nodes());
   eager.prepare(0.0f);
   EXPECT_TRUE(eager.cut_this_frame());  // nothing to go by yet
   EXPECT_GT(compute_tree_stats(eager.tree(), eager.tree().bounds).cuts, 0u);
@@ -273,7 +288,7 @@ TEST(EmptySpaceCuts, EagerCutsAFrameOnlyAfterAFrameOfEnoughRays) {
   eager.intersect_batch(few, hits);
   eager.prepare(2.0f);
   EXPECT_TRUE(eager.cut_this_frame());
-  EXPECT_GT(expect_valid_cut_tree(eager, BihConfig{}.cuts), 0u);
+  EXPECT_GT(expect_valid_cut_tree(eager, cuts_above_small_nodes()), 0u);
   // No batch at all, as after idling under auto: nothing to go by, so cut.
   eager.intersect_batch(few, hits);
   eager.prepare(2.5f);
@@ -312,7 +327,7 @@ TEST(EmptySpaceCuts, TreesFollowTheRuleAndKeepTheirLeaves) {
   ASSERT_TRUE(doll);
   for (const Animation* animation : {&soup, &*doll}) {
     for (const EmptySpaceCutConfig& cuts :
-         {EmptySpaceCutConfig{}, EmptySpaceCutConfig{0.1f, 1, 2, 8},
+         {cuts_above_small_nodes(), EmptySpaceCutConfig{0.1f, 1, 2, 8},
           EmptySpaceCutConfig{0.5f, 6, 1, 0}}) {
       BihConfig config;
       config.cuts = cuts;
@@ -362,7 +377,7 @@ TEST(EmptySpaceCuts, TheLazyTreeMakesEagersCutsAsItBuilds) {
   ASSERT_TRUE(doll);
   for (const Animation* animation : {&soup, &strip, &duplicates, &*doll}) {
     for (const EmptySpaceCutConfig& cuts :
-         {EmptySpaceCutConfig{}, EmptySpaceCutConfig{0.1f, 1, 2, 8},
+         {cuts_above_small_nodes(), EmptySpaceCutConfig{0.1f, 1, 2, 8},
           EmptySpaceCutConfig{0.5f, 6, 1, 0}}) {
       SCOPED_TRACE("max cuts " + std::to_string(cuts.max_cuts_per_node));
       BihConfig config;

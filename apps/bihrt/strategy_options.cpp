@@ -34,7 +34,8 @@ void add_strategy_options(CLI::App& command, StrategyOptions& options, bool with
                         "first reaches it, refit refits eager's tree to each frame and rebuilds "
                         "it once it has loosened, precomputed builds one tree per keyframe pair "
                         "once (precomputed-sah: with SAH splits), auto serves each frame with "
-                        "eager or precomputed-sah, whichever its measurements predict cheaper")
+                        "eager, refit, lazy or precomputed-sah, whichever its measurements "
+                        "predict cheaper")
         ->check(CLI::IsMember(all_strategy_names()))
         ->capture_default_str();
   }
@@ -70,7 +71,9 @@ void add_strategy_options(CLI::App& command, StrategyOptions& options, bool with
       ->capture_default_str();
   command
       .add_option("--cut-min-size", options.bih.cuts.min_triangles,
-                  "Only nodes of at least this many triangles get empty-space cuts")
+                  "Only nodes of at least this many triangles get empty-space cuts. Default: "
+                  "one more than the default --leaf-size, so that the nodes that split get them "
+                  "and the leaves do not")
       ->check(CLI::Range(1u, 1u << 20))
       ->capture_default_str();
   command

@@ -15,7 +15,8 @@ namespace bihrt {
 /// The names make_strategy() knows, in the order tables list them: eager, lazy, refit (eager's
 /// tree refitted per frame, rebuilt when loose), precomputed (global heuristic, as in the
 /// post), precomputed-sah (binned SAH trees: built once, so worth the better build), auto
-/// (eager or precomputed-sah, whichever its measurements predict cheaper for the next frame),
+/// (eager, refit, lazy or precomputed-sah, whichever its measurements predict cheaper for the
+/// next frame),
 /// brute-force (the reference).
 std::span<const std::string_view> strategy_names();
 

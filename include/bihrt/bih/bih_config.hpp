@@ -36,8 +36,14 @@ struct EmptySpaceCutConfig {
   float min_overhang = 0.3f;
   /// Most cuts above one node (the widest overhangs first); 0 turns cuts off.
   std::uint32_t max_cuts_per_node = 3;
-  /// Only nodes with at least this many triangles get cuts.
-  std::uint32_t min_triangles = 5;
+  /// Only nodes with at least this many triangles get cuts: by default one more than the default
+  /// leaf size, so that the nodes that split get them and the leaves do not (17 where packets
+  /// trace, 5 on the scalar path, where the figure was chosen). A leaf's triangles cost a packet
+  /// little, and cuts above the leaves of 5 to 16 made refit's prepare 10-15% dearer for
+  /// nothing: `bihrt bench --scenes hand,ben --strategies refit,lazy --cut-min-size 5|17 --reps
+  /// 5`, alternated twice, refit's prepare on Ben at 800x800 0.50, 0.52 -> 0.43, 0.45 ms and the
+  /// hand's at 200x200 0.15, 0.13 -> 0.11, its trace and lazy's level.
+  std::uint32_t min_triangles = default_max_leaf_size() + 1;
   /// Eager cuts a frame's tree only when the frame before traced at least this many rays per
   /// triangle in batches, or none (no rays to go by: a first frame); 0: every frame. Ben at
   /// 200x200 traces half a ray per triangle, and its cuts cost 0.2 ms of prepare to save 0.1 of
