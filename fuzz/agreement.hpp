@@ -77,10 +77,12 @@ class Agreement {
         positions_(animation.vertex_count()) {
     // A fuzzer's meshes are small: under the default leaves of up to 16 triangles most would
     // be a leaf or two. The leaf size goes by the triangle count instead, so that inputs
-    // build deep trees (bucket splits, partitions, cuts) as well as the default's.
+    // build deep trees (bucket splits, partitions, cuts) as well as the default's; and the
+    // nodes that split get cuts, as under the defaults.
     const std::uint32_t leaf_sizes[] = {1, 2, 4, default_max_leaf_size()};
     BihConfig config;
     config.max_leaf_size = leaf_sizes[animation.triangle_count() % std::size(leaf_sizes)];
+    config.cuts.min_triangles = config.max_leaf_size + 1;
     for (std::string_view name : strategy_names()) {
       if (name == "brute-force") continue;
       auto strategy = make_strategy(name, animation, config);

@@ -16,8 +16,7 @@ namespace bihrt {
 /// tree refitted per frame, rebuilt when loose), precomputed (global heuristic, as in the
 /// post), precomputed-sah (binned SAH trees: built once, so worth the better build), auto
 /// (eager, refit, lazy or precomputed-sah, whichever its measurements predict cheaper for the
-/// next frame),
-/// brute-force (the reference).
+/// next frame), brute-force (the reference).
 std::span<const std::string_view> strategy_names();
 
 /// A strategy over `animation`, which must outlive it. Not yet prepared for any time: call
