@@ -82,7 +82,7 @@ class Agreement {
     const std::uint32_t leaf_sizes[] = {1, 2, 4, default_max_leaf_size()};
     BihConfig config;
     config.max_leaf_size = leaf_sizes[animation.triangle_count() % std::size(leaf_sizes)];
-    config.cuts.min_triangles = config.max_leaf_size + 1;
+    config.cuts.min_triangles = cut_min_triangles_above_leaves(config.max_leaf_size);
     for (std::string_view name : strategy_names()) {
       if (name == "brute-force") continue;
       auto strategy = make_strategy(name, animation, config);

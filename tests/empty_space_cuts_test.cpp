@@ -38,12 +38,6 @@ EmptySpaceCutConfig cuts_above_small_nodes() {
   return cuts;
 }
 
-BihConfig with_cuts_above_small_nodes() {
-  BihConfig config;
-  config.cuts = cuts_above_small_nodes();
-  return config;
-}
-
 BBox box_of(const TriangleVertices& v) {
   return BBox::of_point(v.a).extend(v.b).extend(v.c);
 }
@@ -269,7 +263,9 @@ TEST(EmptySpaceCuts, ADiagonalStripIsCutAndItsCostFalls) {
 
 TEST(EmptySpaceCuts, EagerCutsAFrameOnlyAfterAFrameOfEnoughRays) {
   const Animation soup = test::make_triangle_soup(3000, 3, 0.2f, 23);
-  EagerStrategy eager(soup, with_cuts_above_small_nodes());
+  BihConfig config;
+  config.cuts = cuts_above_small_nodes();
+  EagerStrategy eager(soup, config);
   eager.prepare(0.0f);
   EXPECT_TRUE(eager.cut_this_frame());  // nothing to go by yet
   EXPECT_GT(compute_tree_stats(eager.tree(), eager.tree().bounds).cuts, 0u);

@@ -28,6 +28,12 @@ enum class SplitHeuristic : std::uint8_t {
   kSah,
 };
 
+/// The least node that gets empty-space cuts in a tree of leaves of up to `max_leaf_size`
+/// triangles, by the defaults' rule: the nodes that split get them, the leaves do not.
+constexpr std::uint32_t cut_min_triangles_above_leaves(std::uint32_t max_leaf_size) {
+  return max_leaf_size + 1;
+}
+
 /// Where the conversion step of empty_space_cuts.hpp puts empty-space cuts. The defaults were
 /// measured on the built-ins (see empty_space_cuts.hpp).
 struct EmptySpaceCutConfig {
@@ -43,7 +49,7 @@ struct EmptySpaceCutConfig {
   /// nothing: `bihrt bench --scenes hand,ben --strategies refit,lazy --cut-min-size 5|17 --reps
   /// 5`, alternated twice, refit's prepare on Ben at 800x800 0.50, 0.52 -> 0.43, 0.45 ms and the
   /// hand's at 200x200 0.15, 0.13 -> 0.11, its trace and lazy's level.
-  std::uint32_t min_triangles = default_max_leaf_size() + 1;
+  std::uint32_t min_triangles = cut_min_triangles_above_leaves(default_max_leaf_size());
   /// Eager cuts a frame's tree only when the frame before traced at least this many rays per
   /// triangle in batches, or none (no rays to go by: a first frame); 0: every frame. Ben at
   /// 200x200 traces half a ray per triangle, and its cuts cost 0.2 ms of prepare to save 0.1 of
