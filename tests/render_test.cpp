@@ -4,6 +4,7 @@
 #include <stb/stb_image.h>
 
 #include <atomic>
+#include <bit>
 #include <cmath>
 #include <filesystem>
 #include <numbers>
@@ -105,6 +106,40 @@ INSTANTIATE_TEST_SUITE_P(Cases, RenderQuad,
                                   std::to_string(param_info.param.height) + "_fov" +
                                   std::to_string(int(param_info.param.fov));
                          });
+
+TEST(Camera, SixteenRaysAtOnceAreEachPixelsRayBitForBit) {
+  // Sizes that are not multiples of 4 and blocks that reach past the image's edge, from views
+  // whose directions cross the axes' signs inside the block.
+  const CameraSpec views[] = {CameraSpec{},
+                              {{3.0f, -2.0f, 0.5f}, {-1.0f, 4.0f, 2.0f}, {0.0f, 0.0f, 1.0f}, 75.0f},
+                              {{0.1f, 0.2f, 0.3f}, {0.1f, 0.2f, -9.0f}, {0.3f, 1.0f, 0.0f}, 2.0f}};
+  const auto bits = [](float f) { return std::bit_cast<std::uint32_t>(f); };
+  for (const CameraSpec& view : views) {
+    for (const auto& [width, height] : {std::pair{37, 23}, std::pair{4, 4}, std::pair{800, 600}}) {
+      auto camera = PinholeCamera::create(view, width, height);
+      ASSERT_TRUE(camera) << camera.error().message;
+      for (int y0 = 0; y0 < height; y0 += std::max(4, height / 5)) {
+        for (int x0 = 0; x0 < width; x0 += std::max(4, width / 7)) {
+          Ray block[16];
+          camera->primary_rays_4x4(x0, y0, 0.75f, block);
+          for (int i = 0; i < 16; ++i) {
+            const Ray one = camera->primary_ray(x0 + i % 4, y0 + i / 4, 0.75f);
+            const Ray& many = block[i];
+            SCOPED_TRACE(::testing::Message() << width << "x" << height << " pixel " << x0 + i % 4
+                                              << ", " << y0 + i / 4);
+            for (int a = 0; a < 3; ++a) {
+              EXPECT_EQ(bits(many.origin[a]), bits(one.origin[a]));
+              EXPECT_EQ(bits(many.direction[a]), bits(one.direction[a]));
+            }
+            EXPECT_EQ(bits(many.tmin), bits(one.tmin));
+            EXPECT_EQ(bits(many.tmax), bits(one.tmax));
+            EXPECT_EQ(bits(many.time), bits(one.time));
+          }
+        }
+      }
+    }
+  }
+}
 
 TEST(Render, QuadAtNinetyDegreesCoversExactlyTheMiddleHalf) {
   // fov 90: tan = 1, so the quad [-0.5, 0.5]^2 at distance 1 covers the middle half of each

@@ -226,19 +226,22 @@ FrameStats Renderer::render_pass(const Strategy& strategy) {
 
 void Renderer::trace_tile(const Strategy& strategy, std::size_t index, Slot& slot) {
   const Tile& tile = tiles_[index];
-  const std::size_t count = std::size_t(tile.width) * std::size_t(tile.height);
-  std::size_t i = 0;
-  // sample_time() is one time per block of the image: found once per block met.
-  float time = time_;
-  int block_x = -1, block_y = -1;
-  for_each_pixel(tile, [&](int x, int y) {
-    if (motion_blurred() && (x / kBlock != block_x || y / kBlock != block_y)) {
-      block_x = x / kBlock;
-      block_y = y / kBlock;
-      time = sample_time(x, y);
+  Ray* rays = slot.rays.data();
+  // sample_time() is one time per block of the image; a tile's blocks are the image's, and
+  // whole, unless the tile's size is not a multiple of kBlock.
+  static_assert(kBlock == 4, "whole blocks take primary_rays_4x4()");
+  const auto in_one_block = [](int first) { return first % kBlock == 0; };
+  for_each_block(tile, [&](int x0, int y0, int width, int height) {
+    if (width == kBlock && height == kBlock &&
+        (!motion_blurred() || (in_one_block(x0) && in_one_block(y0)))) {
+      camera_.primary_rays_4x4(x0, y0, sample_time(x0, y0), rays);
+      rays += kBlock * kBlock;
+      return;
     }
-    slot.rays[i++] = camera_.primary_ray(x, y, time);
+    for (int y = y0; y < y0 + height; ++y)
+      for (int x = x0; x < x0 + width; ++x) *rays++ = camera_.primary_ray(x, y, sample_time(x, y));
   });
+  const auto count = static_cast<std::size_t>(rays - slot.rays.data());
   strategy.intersect_batch(std::span<const Ray>(slot.rays.data(), count),
                            std::span<Hit>(hits_.data() + tile.first, count));
 }

@@ -135,13 +135,20 @@ class Renderer {
   // ones) over a square of the image, more coherent than a row of 16, so fewer of its lanes
   // part ways in the tree.
   static constexpr int kBlock = 4;
-  template <class PixelFn>
-  static void for_each_pixel(const Tile& tile, PixelFn&& pixel) {
+  /// block(x0, y0, width, height) for each block, in that order.
+  template <class BlockFn>
+  static void for_each_block(const Tile& tile, BlockFn&& block) {
     const int x_end = tile.x0 + tile.width, y_end = tile.y0 + tile.height;
     for (int by = tile.y0; by < y_end; by += kBlock)
       for (int bx = tile.x0; bx < x_end; bx += kBlock)
-        for (int y = by; y < std::min(by + kBlock, y_end); ++y)
-          for (int x = bx; x < std::min(bx + kBlock, x_end); ++x) pixel(x, y);
+        block(bx, by, std::min(kBlock, x_end - bx), std::min(kBlock, y_end - by));
+  }
+  template <class PixelFn>
+  static void for_each_pixel(const Tile& tile, PixelFn&& pixel) {
+    for_each_block(tile, [&](int x0, int y0, int width, int height) {
+      for (int y = y0; y < y0 + height; ++y)
+        for (int x = x0; x < x0 + width; ++x) pixel(x, y);
+    });
   }
   // A hit pixel being shaded.
   struct SurfacePoint {
