@@ -14,15 +14,6 @@ double milliseconds(Clock::time_point from, Clock::time_point to) {
   return std::chrono::duration<double, std::milli>(to - from).count();
 }
 
-// Steele et al.'s SplitMix64 finaliser: every input bit affects every output bit, so sums of
-// mixed values do not cancel the way sums of raw (pixel, prim) pairs would.
-std::uint64_t split_mix64(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-
 Result<void> validate(const RenderOptions& options) {
   if (options.tile_width <= 0 || options.tile_height <= 0)
     return Error{"tile size " + std::to_string(options.tile_width) + "x" +
@@ -48,10 +39,6 @@ Vec3 key_light_of(const PinholeCamera& camera) {
   const float view_distance = length(camera.spec().look_at - camera.spec().eye);
   return camera.spec().eye +
          (camera.up() * 0.6f - camera.forward() * 0.3f + camera.right() * 0.3f) * view_distance;
-}
-
-std::uint64_t pixel_checksum(std::uint32_t pixel, std::uint32_t prim) {
-  return split_mix64((std::uint64_t{pixel} << 32) | prim);
 }
 
 std::uint64_t prim_checksum(std::span<const std::uint32_t> prim_ids) {
@@ -246,25 +233,48 @@ void Renderer::trace_tile(const Strategy& strategy, std::size_t index, Slot& slo
                            std::span<Hit>(hits_.data() + tile.first, count));
 }
 
+std::uint64_t Renderer::tile_checksum(const Tile& tile) const {
+  // Row by row over the ids just stored, in a loop the compiler vectorises: mixed pixel by
+  // pixel along with the shading, the sum cost as much as the rest of a missed pixel.
+  const auto width = std::uint32_t(image_.width());
+  std::uint64_t sum = 0;
+  for (int y = tile.y0; y < tile.y0 + tile.height; ++y) {
+    const std::uint32_t first = std::uint32_t(y) * width + std::uint32_t(tile.x0);
+    const std::uint32_t* prims = prim_ids_.data() + first;
+    for (std::uint32_t i = 0; i < std::uint32_t(tile.width); ++i)
+      sum += pixel_checksum(first + i, prims[i]);
+  }
+  return sum;
+}
+
+inline void Renderer::put_background(int x, int y) {
+  if (!motion_blurred()) {
+    image_.at(x, y) = background_[std::size_t(y)];
+    return;
+  }
+  colour_sums_[std::size_t(y) * std::size_t(image_.width()) + std::size_t(x)] +=
+      background_linear_[std::size_t(y)];
+}
+
 void Renderer::shade_tile(const Strategy& strategy, std::size_t index, Slot& slot) {
   const Tile& tile = tiles_[index];
   TileTally& tally = tallies_[index];
   tally = {};
   const int width = image_.width();
   const Hit* hit = hits_.data() + tile.first;
-  std::size_t surfaces = 0;
+  std::size_t hits = 0, surfaces = 0;
   for_each_pixel(tile, [&](int x, int y) {
-    const auto pixel = static_cast<std::uint32_t>(y * width + x);
-    prim_ids_[pixel] = hit->prim;
-    tally.checksum += pixel_checksum(pixel, hit->prim);
+    prim_ids_[std::size_t(y) * std::size_t(width) + std::size_t(x)] = hit->prim;
     if (hit->found()) {
-      ++tally.hits;
+      ++hits;
       slot.surfaces[surfaces++] = surface_point(x, y, *hit);
     } else {
       put_background(x, y);
     }
     ++hit;
   });
+  tally.checksum = tile_checksum(tile);
+  tally.hits = hits;
   if (options_.shadows) trace_shadow_rays(strategy, slot, surfaces, tally);
   if (options_.ao_samples > 0) trace_occlusion_rays(strategy, slot, surfaces, tally);
   for (std::size_t s = 0; s < surfaces; ++s) {
@@ -279,15 +289,6 @@ void Renderer::put_colour(int x, int y, const Vec3& linear) {
     return;
   }
   colour_sums_[std::size_t(y) * std::size_t(image_.width()) + std::size_t(x)] += linear;
-}
-
-void Renderer::put_background(int x, int y) {
-  if (!motion_blurred()) {
-    image_.at(x, y) = background_[std::size_t(y)];
-    return;
-  }
-  colour_sums_[std::size_t(y) * std::size_t(image_.width()) + std::size_t(x)] +=
-      background_linear_[std::size_t(y)];
 }
 
 Renderer::SurfacePoint Renderer::surface_point(int x, int y, const Hit& hit) const {

@@ -23,8 +23,11 @@ std::uint8_t blend_channel(std::uint8_t top, std::uint8_t bottom, int y, int hei
 }
 
 std::uint8_t to_channel(float linear) {
-  const float display = std::sqrt(std::clamp(linear, 0.0f, 1.0f));
-  return static_cast<std::uint8_t>(std::lround(display * 255.0f));
+  // NaN (a shading bug) is black.
+  const float display = std::isnan(linear) ? 0.0f : std::sqrt(std::clamp(linear, 0.0f, 1.0f));
+  // std::lround, which is a library call: for a float in [0, 255] the sum in double is exact,
+  // so truncating it rounds half away from zero as lround does.
+  return static_cast<std::uint8_t>(static_cast<double>(display * 255.0f) + 0.5);
 }
 
 // A 32-bit avalanche mix (the "lowbias32" constants of Chris Wellons' hash prospector).

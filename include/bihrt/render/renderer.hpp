@@ -81,7 +81,14 @@ Vec3 key_light_of(const PinholeCamera& camera);
 
 /// One pixel's share of the checksum: a 64-bit mix of its index and its triangle (kNoPrim for
 /// a miss, so that a hit turning into a miss changes the sum too).
-std::uint64_t pixel_checksum(std::uint32_t pixel, std::uint32_t prim);
+inline std::uint64_t pixel_checksum(std::uint32_t pixel, std::uint32_t prim) {
+  // Steele et al.'s SplitMix64 finaliser: every input bit affects every output bit, so sums of
+  // mixed values do not cancel the way sums of raw (pixel, prim) pairs would.
+  std::uint64_t x = ((std::uint64_t{pixel} << 32) | prim) + 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
 
 /// The sum of pixel_checksum over row-major per-pixel triangle ids.
 std::uint64_t prim_checksum(std::span<const std::uint32_t> prim_ids);
@@ -191,6 +198,8 @@ class Renderer {
   // A pixel's colour: into the image, or under motion blur added to its sum.
   void put_colour(int x, int y, const Vec3& linear);
   void put_background(int x, int y);
+  /// The sum of pixel_checksum over the tile's pixels, once their ids are stored.
+  std::uint64_t tile_checksum(const Tile& tile) const;
   SurfacePoint surface_point(int x, int y, const Hit& hit) const;
   void trace_shadow_rays(const Strategy& strategy, Slot& slot, std::size_t count,
                          TileTally& tally) const;
