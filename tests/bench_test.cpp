@@ -85,6 +85,30 @@ class ForgetsLater final : public Strategy {
   int prepared_ = 0;
 };
 
+// The names of the strategies whose prepare() was called, in order, by Logged.
+std::vector<std::string>& prepare_log() {
+  static std::vector<std::string> log;
+  return log;
+}
+
+// Eager under another name, which notes every prepare() in prepare_log().
+class Logged final : public Strategy {
+ public:
+  Logged(std::unique_ptr<Strategy> inner, std::string name)
+      : inner_(std::move(inner)), name_(std::move(name)) {}
+  std::string_view name() const override { return name_; }
+  void prepare(float time) override {
+    prepare_log().push_back(name_);
+    inner_->prepare(time);
+  }
+  Hit intersect(const Ray& ray) const override { return inner_->intersect(ray); }
+  bool occluded(const Ray& ray) const override { return inner_->occluded(ray); }
+
+ private:
+  std::unique_ptr<Strategy> inner_;
+  std::string name_;
+};
+
 CameraSpec bench_camera(const Animation& animation, const BenchScene& scene) {
   return frame_bounds(animation.union_bounds(), 1.0f, scene.view_distance);
 }
@@ -101,6 +125,12 @@ StrategyFactory test_factory(const BenchScene& scene, const BenchConfig& config)
       // The warm-up frame and the first playback see eager's hits.
       return std::unique_ptr<Strategy>(
           std::make_unique<ForgetsLater>(std::move(eager).value(), playback + 1));
+    }
+    if (name.starts_with("logged-")) {
+      auto eager = make_strategy("eager", animation);
+      if (!eager) return eager.error();
+      return std::unique_ptr<Strategy>(
+          std::make_unique<Logged>(std::move(eager).value(), std::string(name)));
     }
     if (name == "drop-one") {
       auto eager = make_strategy("eager", animation);
@@ -300,6 +330,21 @@ TEST(BenchRunner, ALaterRepetitionThatHitsOtherwiseFails) {
   const BenchRow& forgets = row_of(rows, "forgets");
   EXPECT_FALSE(forgets.checksum_ok);
   EXPECT_NE(forgets.failure.find("repetition 2"), std::string::npos) << forgets.failure;
+}
+
+TEST(BenchRunner, TheStrategiesPlaybacksAlternateEachAfterAnUntimedFrame) {
+  TinyBench bench(moving_soup());
+  bench.config.reps = 3;
+  prepare_log().clear();
+  const std::vector<BenchRow> rows = bench.run({"logged-a", "logged-b"});
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_TRUE(rows[1].checksum_ok) << rows[1].failure;
+  const std::size_t frames = bench_frame_times(bench.animation, bench.config).size();
+  std::vector<std::string> expected;
+  for (std::size_t rep = 0; rep < bench.config.reps; ++rep)
+    for (const char* name : {"logged-a", "logged-b"})
+      expected.insert(expected.end(), frames + 1, name);
+  EXPECT_EQ(prepare_log(), expected);
 }
 
 TEST(BenchRunner, OnePixelOffPassesTheToleranceButNotTheExactCheck) {

@@ -368,7 +368,11 @@ void add_bench(CLI::App& app) {
 #endif
   );
   command->reps_option =
-      bench->add_option("--reps", command->reps, "Playbacks per configuration; the median counts")
+      bench
+          ->add_option("--reps", command->reps,
+                       "Playbacks per configuration; the median counts. The strategies' playbacks "
+                       "alternate (the first of each, then the second of each), so that a host "
+                       "whose speed drifts slows every column alike")
           ->capture_default_str();
   command->frames_per_key_option =
       bench

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numeric>
+#include <optional>
 
 #include "bihrt/render/camera.hpp"
 
@@ -204,54 +205,78 @@ void advance(const BenchProgress& progress) {
   if (progress) progress();
 }
 
-// Plays the animation config.reps times through `strategy` and fills the row. `record` (the
-// reference's first playback) receives every frame's hits; `checker` judges every frame.
-void play(Strategy& strategy, const PlayContext& context, FrameChecker& checker,
-          ReferenceFrames* record, BenchRow& row) {
-  Renderer& renderer = context.renderer;
-  const std::size_t frames = context.times.size();
-  // One untimed frame, so that first-touch page faults, the first allocation of the tree and
-  // Embree's lazy start of its threads are not charged to the first repetition.
-  (void)renderer.set_camera(context.cameras[0]);  // validated when the cameras were made
-  (void)play_frame(strategy, renderer, context.times[0]);
-  advance(context.progress);
+// One strategy's playbacks at one image size, one repetition at a time, so that the
+// repetitions of all strategies alternate (run_size()): a host whose speed drifts during the
+// run (these machines are shared) then slows every strategy's median alike, where playing each
+// strategy's repetitions back to back charged a slow minute to whichever strategies it met.
+class Player {
+ public:
+  /// `record` (the reference's first playback) receives every frame's hits; `checker` judges
+  /// every frame.
+  Player(Strategy& strategy, const PlayContext& context, FrameChecker checker,
+         ReferenceFrames* record, BenchRow& row)
+      : strategy_(strategy),
+        context_(context),
+        checker_(std::move(checker)),
+        record_(record),
+        row_(row),
+        playbacks_(context.config.reps),
+        first_checksums_(context.times.size()) {}
 
-  std::vector<Playback> playbacks(context.config.reps);
-  std::vector<std::uint64_t> first_checksums(frames);
-  TraversalCounts counts;
-  std::vector<Ray> counted_rays;
-  for (std::size_t rep = 0; rep < context.config.reps; ++rep) {
-    row.checksum = 0;
-    row.primary_hits = 0;
-    for (std::size_t frame = 0; frame < frames; ++frame) {
-      const float time = context.times[frame];
-      (void)renderer.set_camera(context.cameras[frame]);
-      const TimedFrame timed = play_frame(strategy, renderer, time);
-      playbacks[rep].add(timed);
-      row.has_counters = row.has_counters || timed.counters.prims_total > 0;
-      row.memory_bytes = std::max(row.memory_bytes, strategy.memory_bytes());
-      row.checksum += timed.stats.checksum;
-      row.primary_hits += timed.stats.primary_hits;
+  /// Repetition `rep`: one untimed frame, so that first-touch page faults, the first
+  /// allocation of the tree, Embree's lazy start of its threads and the caches that the
+  /// strategy played before left cold are not charged to it; then the timed playback.
+  void play(std::size_t rep) {
+    Renderer& renderer = context_.renderer;
+    (void)renderer.set_camera(context_.cameras[0]);  // validated when the cameras were made
+    (void)play_frame(strategy_, renderer, context_.times[0]);
+    advance(context_.progress);
+    row_.checksum = 0;
+    row_.primary_hits = 0;
+    for (std::size_t frame = 0; frame < context_.times.size(); ++frame) {
+      const float time = context_.times[frame];
+      (void)renderer.set_camera(context_.cameras[frame]);
+      const TimedFrame timed = play_frame(strategy_, renderer, time);
+      playbacks_[rep].add(timed);
+      row_.has_counters = row_.has_counters || timed.counters.prims_total > 0;
+      row_.memory_bytes = std::max(row_.memory_bytes, strategy_.memory_bytes());
+      row_.checksum += timed.stats.checksum;
+      row_.primary_hits += timed.stats.primary_hits;
       if (rep == 0) {
-        first_checksums[frame] = timed.stats.checksum;
-        if (record != nullptr) record->add(renderer.prim_ids(), timed.stats);
-        checker.check(frame, time, renderer.prim_ids(), timed.stats);
-        if (std::string note = strategy.frame_note(); !note.empty())
-          row.frame_notes.push_back(std::move(note));
-        counts += count_frame(strategy, renderer, time, counted_rays);
+        first_checksums_[frame] = timed.stats.checksum;
+        if (record_ != nullptr) record_->add(renderer.prim_ids(), timed.stats);
+        checker_.check(frame, time, renderer.prim_ids(), timed.stats);
+        if (std::string note = strategy_.frame_note(); !note.empty())
+          row_.frame_notes.push_back(std::move(note));
+        counts_ += count_frame(strategy_, renderer, time, counted_rays_);
       } else {
-        checker.check_repeat(rep, frame, time, timed.stats.checksum, first_checksums[frame]);
+        checker_.check_repeat(rep, frame, time, timed.stats.checksum, first_checksums_[frame]);
       }
-      advance(context.progress);
+      advance(context_.progress);
     }
   }
-  fill_figures(playbacks, frames, renderer.motion_blurred() ? context.config.render.samples : 1,
-               row);
-  if (counts.rays > 0) {
-    row.nodes_per_ray = double(counts.nodes) / double(counts.rays);
-    row.triangles_per_ray = double(counts.triangles) / double(counts.rays);
+
+  /// The row's figures, once every repetition has played.
+  void finish() {
+    fill_figures(playbacks_, context_.times.size(),
+                 context_.renderer.motion_blurred() ? context_.config.render.samples : 1, row_);
+    if (counts_.rays > 0) {
+      row_.nodes_per_ray = double(counts_.nodes) / double(counts_.rays);
+      row_.triangles_per_ray = double(counts_.triangles) / double(counts_.rays);
+    }
   }
-}
+
+ private:
+  Strategy& strategy_;
+  const PlayContext& context_;
+  FrameChecker checker_;
+  ReferenceFrames* record_;
+  BenchRow& row_;
+  std::vector<Playback> playbacks_;
+  std::vector<std::uint64_t> first_checksums_;
+  TraversalCounts counts_;
+  std::vector<Ray> counted_rays_;
+};
 
 Result<void> validate(std::span<const BenchScene> scenes, std::span<const std::string> strategies,
                       const BenchConfig& config) {
@@ -326,6 +351,7 @@ Result<void> run_size(const BenchScene& scene, const BenchSize& size,
   std::iota(order.begin(), order.end(), std::size_t{0});
   std::stable_partition(order.begin(), order.end(), [&](std::size_t i) { return i == reference; });
   std::vector<BenchRow> size_rows(names.size());
+  std::vector<std::optional<Player>> players(names.size());
   for (const std::size_t i : order) {
     BenchRow& row = size_rows[i];
     row = blank_row(scene, size, names[i], times.size(), config);
@@ -337,7 +363,7 @@ Result<void> run_size(const BenchScene& scene, const BenchSize& size,
     if (!made[i].strategy) {
       row.checksum_ok = false;
       row.failure = made[i].error;
-      for (std::size_t k = 0; k < config.reps * times.size() + 1; ++k) advance(progress);
+      for (std::size_t k = 0; k < config.reps * (times.size() + 1); ++k) advance(progress);
       continue;
     }
     const bool is_reference = i == reference;
@@ -349,8 +375,16 @@ Result<void> run_size(const BenchScene& scene, const BenchSize& size,
     FrameChecker checker(is_reference || !reference_made ? nullptr : &frames, reference_name, exact,
                          pixel_tolerance(config.check, size), row);
     const bool record = is_reference && names.size() > 1;
-    play(*made[i].strategy, context, checker, record ? &frames : nullptr, row);
+    players[i].emplace(*made[i].strategy, context, std::move(checker), record ? &frames : nullptr,
+                       row);
   }
+  // The reference's first repetition comes first, so that the others' first ones are checked
+  // against its frames.
+  for (std::size_t rep = 0; rep < config.reps; ++rep)
+    for (const std::size_t i : order)
+      if (players[i]) players[i]->play(rep);
+  for (std::optional<Player>& player : players)
+    if (player) player->finish();
   for (BenchRow& row : size_rows) rows.push_back(std::move(row));
   return {};
 }
@@ -391,7 +425,7 @@ std::size_t bench_total_frames(std::span<const BenchScene> scenes, std::size_t s
   for (const BenchScene& scene : scenes) {
     if (scene.animation == nullptr) continue;
     const std::size_t frames = bench_frame_times(*scene.animation, config).size();
-    total += config.sizes.size() * strategy_count * (config.reps * frames + 1);
+    total += config.sizes.size() * strategy_count * config.reps * (frames + 1);
   }
   return total;
 }
