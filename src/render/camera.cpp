@@ -32,21 +32,15 @@ CameraSpec frame_bounds(const BBox& bounds, float aspect, float view_distance, f
 }
 
 void PinholeCamera::primary_rays_4x4(int x0, int y0, float time, Ray* out) const {
-  // primary_ray()'s operations in their order, in one loop over the 16 pixels that keeps
-  // every step in vector registers; the rays are written in a second loop.
+  // The directions in one loop over the 16 pixels, which keeps every step in vector registers;
+  // the rays are written in a second loop.
   constexpr int kPixels = 16;
   float dx[kPixels], dy[kPixels], dz[kPixels];
   for (int i = 0; i < kPixels; ++i) {
-    const float sx = (2.0f * (static_cast<float>(x0 + (i & 3)) + 0.5f)) * inv_width_ - 1.0f;
-    const float sy = 1.0f - (2.0f * (static_cast<float>(y0 + (i >> 2)) + 0.5f)) * inv_height_;
-    const float x = (forward_.x + sx * right_.x) + sy * up_.x;
-    const float y = (forward_.y + sx * right_.y) + sy * up_.y;
-    const float z = (forward_.z + sx * right_.z) + sy * up_.z;
-    const float len = std::sqrt(x * x + y * y + z * z);
-    const float scale = len > 0.0f ? 1.0f / len : 1.0f;  // normalize(): a / len is a * (1 / len)
-    dx[i] = x * scale;
-    dy[i] = y * scale;
-    dz[i] = z * scale;
+    const Vec3 d = direction(x0 + (i & 3), y0 + (i >> 2));
+    dx[i] = d.x;
+    dy[i] = d.y;
+    dz[i] = d.z;
   }
   for (int i = 0; i < kPixels; ++i) {
     Ray& ray = out[i];

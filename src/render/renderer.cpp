@@ -94,6 +94,7 @@ Renderer::Renderer(const Animation& animation, const PinholeCamera& camera,
     slot.rays.resize(tile_pixels * std::size_t(kOcclusionBatchSamples));
     slot.occluded.resize(tile_pixels * std::size_t(kOcclusionBatchSamples));
     slot.owner.resize(tile_pixels);
+    slot.hit_pixels.resize(tile_pixels);
     slot.surfaces.resize(tile_pixels);
   }
   share_tiles_.reserve(tiles_.size());
@@ -262,17 +263,17 @@ void Renderer::shade_tile(const Strategy& strategy, std::size_t index, Slot& slo
   tally = {};
   const int width = image_.width();
   const Hit* hit = hits_.data() + tile.first;
-  std::size_t hits = 0, surfaces = 0;
+  std::size_t surfaces = 0;
   for_each_pixel(tile, [&](int x, int y) {
     prim_ids_[std::size_t(y) * std::size_t(width) + std::size_t(x)] = hit->prim;
-    if (hit->found()) {
-      ++hits;
-      slot.surfaces[surfaces++] = surface_point(x, y, *hit);
-    } else {
+    if (hit->found())
+      slot.hit_pixels[surfaces++] = {x, y, *hit};
+    else
       put_background(x, y);
-    }
     ++hit;
   });
+  surface_points(std::span(slot.hit_pixels.data(), surfaces), slot.surfaces.data());
+  const std::size_t hits = surfaces;
   tally.checksum = tile_checksum(tile);
   tally.hits = hits;
   if (options_.shadows) trace_shadow_rays(strategy, slot, surfaces, tally);
@@ -291,42 +292,84 @@ void Renderer::put_colour(int x, int y, const Vec3& linear) {
   colour_sums_[std::size_t(y) * std::size_t(image_.width()) + std::size_t(x)] += linear;
 }
 
-Renderer::SurfacePoint Renderer::surface_point(int x, int y, const Hit& hit) const {
-  const float time = sample_time(x, y);
-  const Ray ray = camera_.primary_ray(x, y, time);
-  const Face& face = animation_->faces()[hit.prim];
-  const auto facing_eye = [&](Vec3 n) { return dot(n, ray.direction) > 0.0f ? -n : n; };
-  // Normals that cancel out (a fold in the mesh, a degenerate triangle) have no direction: look
-  // at the eye instead.
-  const auto or_towards_eye = [&](Vec3 n) { return dot(n, n) > 0.5f ? n : -ray.direction; };
-
-  // Only the three corners are blended: the whole mesh at the ray's time is the strategy's
-  // business.
-  const KeyframeTime at = motion_blurred() ? animation_->locate(time) : keyframe_time_;
-  const auto start = animation_->pair_start(at.pair);
-  const auto end = animation_->pair_end(at.pair);
-  const auto corner = [&](int k) { return lerp(start[face[k]], end[face[k]], at.t); };
-  const auto normal = [&](int k) {
-    return normals_per_hit_ ? animation_->blended_normal(face[k], at) : normals_[face[k]];
+void Renderer::surface_points(std::span<const HitPixel> pixels, SurfacePoint* out) const {
+  // A batch at a time, in three loops: each hit's corners and normals gathered one by one; then
+  // the arithmetic, in a loop of plain floats that the compiler vectorises (one hit at a time,
+  // its four square roots and divisions were a fifth of the shading at 800x800); then the
+  // points written out.
+  constexpr std::size_t kBatch = 32;
+  int px[kBatch], py[kBatch];
+  float times[kBatch], u[kBatch], v[kBatch], t[kBatch];
+  float corner[3][3][kBatch];  // [c0, c1 - c0, c2 - c0][axis]
+  float normal[3][3][kBatch];  // [corner][axis]
+  float origin[3][kBatch], smooth[3][kBatch], geometric[3][kBatch], to_light[3][kBatch];
+  float headlight[kBatch], key[kBatch];
+  const auto load = [](const float(&from)[3][kBatch], std::size_t i) {
+    return Vec3{from[0][i], from[1][i], from[2][i]};
   };
-  const Vec3 c0 = corner(0);
-  const Vec3 geometric =
-      facing_eye(or_towards_eye(normalize(cross(corner(1) - c0, corner(2) - c0))));
-  const Vec3 smooth =
-      normalize((1.0f - hit.u - hit.v) * normal(0) + hit.u * normal(1) + hit.v * normal(2));
-
-  SurfacePoint surface;
-  surface.x = x;
-  surface.y = y;
-  surface.time = time;
-  surface.normal = facing_eye(or_towards_eye(smooth));
-  surface.geometric = geometric;
-  // Offset along the geometric normal: the smooth one may point into a neighbouring triangle.
-  surface.origin = ray.origin + hit.t * ray.direction + geometric * surface_offset_;
-  surface.to_light = key_light_ - surface.origin;
-  surface.terms.headlight = std::max(0.0f, -dot(surface.normal, ray.direction));
-  surface.terms.key = std::max(0.0f, dot(surface.normal, normalize(surface.to_light)));
-  return surface;
+  const auto store = [](float(&to)[3][kBatch], std::size_t i, const Vec3& value) {
+    to[0][i] = value.x, to[1][i] = value.y, to[2][i] = value.z;
+  };
+  for (std::size_t first = 0; first < pixels.size(); first += kBatch) {
+    const std::size_t count = std::min(kBatch, pixels.size() - first);
+    const HitPixel* batch = pixels.data() + first;
+    for (std::size_t i = 0; i < count; ++i) {
+      const HitPixel& pixel = batch[i];
+      px[i] = pixel.x, py[i] = pixel.y;
+      times[i] = sample_time(pixel.x, pixel.y);
+      u[i] = pixel.hit.u, v[i] = pixel.hit.v, t[i] = pixel.hit.t;
+      // Only the three corners are blended: the whole mesh at the ray's time is the
+      // strategy's business.
+      const KeyframeTime at = motion_blurred() ? animation_->locate(times[i]) : keyframe_time_;
+      const auto start = animation_->pair_start(at.pair);
+      const auto end = animation_->pair_end(at.pair);
+      const Face& face = animation_->faces()[pixel.hit.prim];
+      const auto corner_at = [&](int k) { return lerp(start[face[k]], end[face[k]], at.t); };
+      const Vec3 c0 = corner_at(0);
+      store(corner[0], i, c0);
+      store(corner[1], i, corner_at(1) - c0);
+      store(corner[2], i, corner_at(2) - c0);
+      for (int k = 0; k < 3; ++k)
+        store(normal[k], i,
+              normals_per_hit_ ? animation_->blended_normal(face[k], at) : normals_[face[k]]);
+    }
+    const Vec3 eye = camera_.spec().eye;
+    for (std::size_t i = 0; i < count; ++i) {
+      const Vec3 direction = camera_.direction(px[i], py[i]);
+      const auto facing_eye = [&](Vec3 n) { return dot(n, direction) > 0.0f ? -n : n; };
+      // Normals that cancel out (a fold in the mesh, a degenerate triangle) have no direction:
+      // look at the eye instead.
+      const auto or_towards_eye = [&](Vec3 n) { return dot(n, n) > 0.5f ? n : -direction; };
+      const Vec3 flat =
+          facing_eye(or_towards_eye(normalize(cross(load(corner[1], i), load(corner[2], i)))));
+      const Vec3 blended = normalize((1.0f - u[i] - v[i]) * load(normal[0], i) +
+                                     u[i] * load(normal[1], i) + v[i] * load(normal[2], i));
+      const Vec3 n = facing_eye(or_towards_eye(blended));
+      // Offset along the geometric normal: the smooth one may point into a neighbouring
+      // triangle.
+      const Vec3 point = eye + t[i] * direction + flat * surface_offset_;
+      const Vec3 light = key_light_ - point;
+      store(origin, i, point);
+      store(smooth, i, n);
+      store(geometric, i, flat);
+      store(to_light, i, light);
+      headlight[i] = std::max(0.0f, -dot(n, direction));
+      key[i] = std::max(0.0f, dot(n, normalize(light)));
+    }
+    for (std::size_t i = 0; i < count; ++i) {
+      SurfacePoint& surface = out[first + i];
+      surface = SurfacePoint{};
+      surface.x = px[i];
+      surface.y = py[i];
+      surface.time = times[i];
+      surface.origin = load(origin, i);
+      surface.normal = load(smooth, i);
+      surface.geometric = load(geometric, i);
+      surface.to_light = load(to_light, i);
+      surface.terms.headlight = headlight[i];
+      surface.terms.key = key[i];
+    }
+  }
 }
 
 void Renderer::trace_shadow_rays(const Strategy& strategy, Slot& slot, std::size_t count,

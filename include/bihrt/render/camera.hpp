@@ -34,13 +34,18 @@ class PinholeCamera {
   /// The ray from the eye through the centre of pixel (x, y), y = 0 being the top row. The
   /// direction is normalised, so hit distances are in scene units.
   Ray primary_ray(int x, int y, float time) const {
-    const float sx = (2.0f * (static_cast<float>(x) + 0.5f)) * inv_width_ - 1.0f;
-    const float sy = 1.0f - (2.0f * (static_cast<float>(y) + 0.5f)) * inv_height_;
     Ray ray;
     ray.origin = spec_.eye;
-    ray.direction = normalize(forward_ + sx * right_ + sy * up_);
+    ray.direction = direction(x, y);
     ray.time = time;
     return ray;
+  }
+  /// primary_ray(x, y).direction. Inline and branch-free, so that a loop over pixels computes
+  /// several pixels' square roots and divisions in one instruction.
+  Vec3 direction(int x, int y) const {
+    const float sx = (2.0f * (static_cast<float>(x) + 0.5f)) * inv_width_ - 1.0f;
+    const float sy = 1.0f - (2.0f * (static_cast<float>(y) + 0.5f)) * inv_height_;
+    return normalize(forward_ + sx * right_ + sy * up_);
   }
 
   /// primary_ray() of the 16 pixels [x0, x0 + 4) x [y0, y0 + 4), row by row, into out[0, 16):

@@ -167,6 +167,11 @@ class Renderer {
     Vec3 to_light;
     ShadingTerms terms;
   };
+  // A hit pixel waiting for its surface point.
+  struct HitPixel {
+    int x = 0, y = 0;
+    Hit hit;
+  };
   // Scratch of one worker slot, sized for one tile.
   // Ambient occlusion samples of a pixel traced in one batch (trace_occlusion_rays()).
   static constexpr int kOcclusionBatchSamples = 4;
@@ -174,6 +179,7 @@ class Renderer {
     std::vector<Ray> rays;
     std::vector<std::uint8_t> occluded;
     std::vector<std::uint32_t> owner;  // surface index of each secondary ray
+    std::vector<HitPixel> hit_pixels;
     std::vector<SurfacePoint> surfaces;
   };
   // Per-tile counters, padded so that neighbouring tiles' threads do not share a cache line.
@@ -200,7 +206,8 @@ class Renderer {
   void put_background(int x, int y);
   /// The sum of pixel_checksum over the tile's pixels, once their ids are stored.
   std::uint64_t tile_checksum(const Tile& tile) const;
-  SurfacePoint surface_point(int x, int y, const Hit& hit) const;
+  // The surface points of `pixels`, into out[0, pixels.size()).
+  void surface_points(std::span<const HitPixel> pixels, SurfacePoint* out) const;
   void trace_shadow_rays(const Strategy& strategy, Slot& slot, std::size_t count,
                          TileTally& tally) const;
   void trace_occlusion_rays(const Strategy& strategy, Slot& slot, std::size_t count,
