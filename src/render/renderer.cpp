@@ -278,9 +278,31 @@ void Renderer::shade_tile(const Strategy& strategy, std::size_t index, Slot& slo
   tally.hits = hits;
   if (options_.shadows) trace_shadow_rays(strategy, slot, surfaces, tally);
   if (options_.ao_samples > 0) trace_occlusion_rays(strategy, slot, surfaces, tally);
-  for (std::size_t s = 0; s < surfaces; ++s) {
-    const SurfacePoint& surface = slot.surfaces[s];
-    put_colour(surface.x, surface.y, shade(surface.terms));
+  put_colours(std::span(slot.surfaces.data(), surfaces));
+}
+
+void Renderer::put_colours(std::span<const SurfacePoint> surfaces) {
+  // A batch at a time: shade() in one loop, to_rgb8() in another, each of which the compiler
+  // vectorises, then the pixels.
+  constexpr std::size_t kBatch = 32;
+  float linear[3][kBatch];
+  std::uint8_t channels[3][kBatch];
+  for (std::size_t first = 0; first < surfaces.size(); first += kBatch) {
+    const std::size_t count = std::min(kBatch, surfaces.size() - first);
+    const SurfacePoint* batch = surfaces.data() + first;
+    for (std::size_t i = 0; i < count; ++i) {
+      const Vec3 colour = shade(batch[i].terms);
+      linear[0][i] = colour.x, linear[1][i] = colour.y, linear[2][i] = colour.z;
+    }
+    if (motion_blurred()) {
+      for (std::size_t i = 0; i < count; ++i)
+        put_colour(batch[i].x, batch[i].y, {linear[0][i], linear[1][i], linear[2][i]});
+      continue;
+    }
+    for (int c = 0; c < 3; ++c)
+      for (std::size_t i = 0; i < count; ++i) channels[c][i] = to_channel(linear[c][i]);
+    for (std::size_t i = 0; i < count; ++i)
+      image_.at(batch[i].x, batch[i].y) = {channels[0][i], channels[1][i], channels[2][i]};
   }
 }
 

@@ -8,26 +8,12 @@ namespace bihrt {
 
 namespace {
 
-// Linear albedo of every surface: a warm light grey.
-constexpr Vec3 kAlbedo{0.80f, 0.72f, 0.60f};
-constexpr float kAmbient = 0.10f;
-constexpr float kHeadlight = 0.50f;
-constexpr float kKeyLight = 0.40f;
-
 std::uint8_t blend_channel(std::uint8_t top, std::uint8_t bottom, int y, int height) {
   // The blend at the row centre (y + 1/2) / height in integers, rounded half up.
   const long long weight = 2LL * y + 1;
   const long long span = 2LL * height;
   const long long sum = top * (span - weight) + bottom * weight;
   return static_cast<std::uint8_t>((2 * sum + span) / (2 * span));
-}
-
-std::uint8_t to_channel(float linear) {
-  // NaN (a shading bug) is black.
-  const float display = std::isnan(linear) ? 0.0f : std::sqrt(std::clamp(linear, 0.0f, 1.0f));
-  // std::lround, which is a library call: for a float in [0, 255] the sum in double is exact,
-  // so truncating it rounds half away from zero as lround does.
-  return static_cast<std::uint8_t>(static_cast<double>(display * 255.0f) + 0.5);
 }
 
 // A 32-bit avalanche mix (the "lowbias32" constants of Chris Wellons' hash prospector).
@@ -46,16 +32,6 @@ Rgb8 background_colour(int y, int height) {
   return {blend_channel(kBackgroundTop.r, kBackgroundBottom.r, y, height),
           blend_channel(kBackgroundTop.g, kBackgroundBottom.g, y, height),
           blend_channel(kBackgroundTop.b, kBackgroundBottom.b, y, height)};
-}
-
-Vec3 shade(const ShadingTerms& terms) {
-  const float light =
-      kAmbient + kHeadlight * terms.headlight + kKeyLight * terms.key * terms.visibility;
-  return kAlbedo * (light * terms.ambient_occlusion);
-}
-
-Rgb8 to_rgb8(const Vec3& linear) {
-  return {to_channel(linear.x), to_channel(linear.y), to_channel(linear.z)};
 }
 
 Vec3 to_linear(Rgb8 colour) {

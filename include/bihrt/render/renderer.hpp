@@ -203,6 +203,8 @@ class Renderer {
   void shade_tile(const Strategy& strategy, std::size_t tile, Slot& slot);
   // A pixel's colour: into the image, or under motion blur added to its sum.
   void put_colour(int x, int y, const Vec3& linear);
+  // put_colour() of each surface's shade().
+  void put_colours(std::span<const SurfacePoint> surfaces);
   void put_background(int x, int y);
   /// The sum of pixel_checksum over the tile's pixels, once their ids are stored.
   std::uint64_t tile_checksum(const Tile& tile) const;

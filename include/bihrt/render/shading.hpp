@@ -8,6 +8,8 @@
 // the silhouette is visible.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 
 #include "bihrt/render/image.hpp"
@@ -31,11 +33,34 @@ struct ShadingTerms {
   float ambient_occlusion = 1.0f;  ///< fraction of occlusion rays that escaped (1: AO off)
 };
 
+/// Linear albedo of every surface: a warm light grey.
+inline constexpr Vec3 kAlbedo{0.80f, 0.72f, 0.60f};
+inline constexpr float kAmbient = 0.10f;
+inline constexpr float kHeadlight = 0.50f;
+inline constexpr float kKeyLight = 0.40f;
+
+// Inline, as the next two are, so that the renderer's loop over a tile's surfaces computes
+// several at once.
 /// The linear colour of a surface point lit by `terms`.
-Vec3 shade(const ShadingTerms& terms);
+inline Vec3 shade(const ShadingTerms& terms) {
+  const float light =
+      kAmbient + kHeadlight * terms.headlight + kKeyLight * terms.key * terms.visibility;
+  return kAlbedo * (light * terms.ambient_occlusion);
+}
+
+/// One channel of to_rgb8().
+inline std::uint8_t to_channel(float linear) {
+  // NaN (a shading bug) is black.
+  const float display = std::isnan(linear) ? 0.0f : std::sqrt(std::clamp(linear, 0.0f, 1.0f));
+  // std::lround, which is a library call: for a float in [0, 255] the sum in double is exact,
+  // so truncating it rounds half away from zero as lround does.
+  return static_cast<std::uint8_t>(static_cast<double>(display * 255.0f) + 0.5);
+}
 
 /// Linear colour to 8 bits, clamped, with a square-root approximation of display gamma.
-Rgb8 to_rgb8(const Vec3& linear);
+inline Rgb8 to_rgb8(const Vec3& linear) {
+  return {to_channel(linear.x), to_channel(linear.y), to_channel(linear.z)};
+}
 
 /// The linear colour that to_rgb8() turns back into `colour`: for averaging an image's colours
 /// (motion blur's samples) where light adds up.
