@@ -101,7 +101,7 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64" AND CMAKE_CXX_COMPILER_ID
   set(bihrt_packet_kernels ON)
 else()
   set(bihrt_packet_kernels OFF)
-  list(FILTER bihrt_sources EXCLUDE REGEX "/src/simd/packet_avx")
+  list(FILTER bihrt_sources EXCLUDE REGEX "/src/simd/packet_avx|/src/render/pixel_batches_avx")
 endif()
 add_library(bihrt STATIC ${bihrt_sources})
 if(bihrt_packet_kernels)
@@ -121,6 +121,12 @@ target_compile_options(bihrt PUBLIC -ffp-contract=off)
 # Nothing reads errno after a math call; without it std::sqrt is one instruction instead of a
 # branch to the library for negative inputs (every camera ray and normal is normalised).
 target_compile_options(bihrt PUBLIC -fno-math-errno)
+# Nothing enables floating-point traps either: without this the compiler may not divide, take
+# a square root or compare in a vector lane where the source would not, so a loop with a
+# choice in it (normalize()'s) vectorises only where the instruction set has masks (AVX-512),
+# and the portable build's ray and shading loops stayed scalar. No value changes: it permits
+# no reassociation and no assumption about NaNs, infinities or signed zeros.
+target_compile_options(bihrt PUBLIC -fno-trapping-math)
 set_target_properties(bihrt PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # The bench of `bihrt bench` (playbacks, their table, JSON and chart, the machine's facts): a

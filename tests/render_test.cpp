@@ -12,6 +12,7 @@
 #include "bihrt/brute_force.hpp"
 #include "bihrt/render/camera.hpp"
 #include "bihrt/render/png.hpp"
+#include "bihrt/simd/isa.hpp"
 #include "bihrt/strategies.hpp"
 #include "temp_dir.hpp"
 #include "test_scenes.hpp"
@@ -137,6 +138,41 @@ TEST(Camera, SixteenRaysAtOnceAreEachPixelsRayBitForBit) {
           }
         }
       }
+    }
+  }
+}
+
+TEST(Render, EveryInstructionSetPathRendersTheScalarPathsImage) {
+  // The renderer's pixel loops (rays, surface points, colours, checksum) have a copy per
+  // instruction set: each must give the scalar copy's bytes, with shadows and occlusion on,
+  // under motion blur, and with tiles that are not whole blocks.
+  const Animation sphere = test::make_sphere(9, 13, 1.0f, 3);
+  const CameraSpec camera = frame_bounds(sphere.union_bounds(), 45.0f / 31.0f);
+  const auto render_on = [&](Isa isa, const RenderOptions& options, std::string_view name) {
+    const ScopedIsa path(isa);
+    auto strategy = make_strategy(name, sphere);
+    EXPECT_TRUE(strategy);
+    Renderer renderer = must_create(sphere, camera, options);
+    const FrameStats stats = renderer.render(**strategy, 1.3f);
+    return std::pair{
+        std::vector<Rgb8>(renderer.image().pixels().begin(), renderer.image().pixels().end()),
+        stats.checksum};
+  };
+  RenderOptions lit = sized(45, 31);
+  lit.shadows = true;
+  lit.ao_samples = 3;
+  RenderOptions blur = lit;
+  blur.shutter = 0.6f;
+  blur.samples = 3;
+  blur.tile_width = 7;
+  blur.tile_height = 5;
+  for (const auto& [options, name] : {std::pair{lit, "eager"}, std::pair{blur, "precomputed"}}) {
+    const auto scalar = render_on(Isa::kScalar, options, name);
+    for (const Isa isa : supported_isas()) {
+      SCOPED_TRACE(std::string(isa_name(isa)) + " " + name);
+      const auto wide = render_on(isa, options, name);
+      EXPECT_EQ(wide.second, scalar.second);
+      EXPECT_TRUE(wide.first == scalar.first);
     }
   }
 }

@@ -56,7 +56,10 @@ inline float length(const Vec3& a) {
 }
 inline Vec3 normalize(const Vec3& a) {
   const float len = length(a);
-  return len > 0 ? a / len : a;
+  // a / len is a * (1 / len), and a * 1 is a: a choice of one float, which a loop of
+  // normalisations vectorises as a blend.
+  const float inverse = 1.0f / len;
+  return a * (len > 0 ? inverse : 1.0f);
 }
 constexpr Vec3 min(const Vec3& a, const Vec3& b) {
   return {std::min(a.x, b.x), std::min(a.y, b.y), std::min(a.z, b.z)};

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "pixel_batches.hpp"
+
 namespace bihrt {
 
 namespace {
@@ -32,20 +34,14 @@ CameraSpec frame_bounds(const BBox& bounds, float aspect, float view_distance, f
 }
 
 void PinholeCamera::primary_rays_4x4(int x0, int y0, float time, Ray* out) const {
-  // The directions in one loop over the 16 pixels, which keeps every step in vector registers;
-  // the rays are written in a second loop.
-  constexpr int kPixels = 16;
-  float dx[kPixels], dy[kPixels], dz[kPixels];
-  for (int i = 0; i < kPixels; ++i) {
-    const Vec3 d = direction(x0 + (i & 3), y0 + (i >> 2));
-    dx[i] = d.x;
-    dy[i] = d.y;
-    dz[i] = d.z;
-  }
-  for (int i = 0; i < kPixels; ++i) {
+  // The directions in one loop over the 16 pixels, as wide as the CPU allows; the rays are
+  // written in a second loop.
+  float direction[3][detail::kBlockPixels];
+  detail::block_directions(*this, x0, y0, direction);
+  for (int i = 0; i < detail::kBlockPixels; ++i) {
     Ray& ray = out[i];
     ray.origin = spec_.eye;
-    ray.direction = {dx[i], dy[i], dz[i]};
+    ray.direction = {direction[0][i], direction[1][i], direction[2][i]};
     ray.tmin = 0.0f;
     ray.tmax = kInfinity;
     ray.time = time;

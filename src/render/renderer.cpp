@@ -4,6 +4,8 @@
 #include <cassert>
 #include <chrono>
 
+#include "pixel_batches.hpp"
+
 namespace bihrt {
 
 namespace {
@@ -235,15 +237,14 @@ void Renderer::trace_tile(const Strategy& strategy, std::size_t index, Slot& slo
 }
 
 std::uint64_t Renderer::tile_checksum(const Tile& tile) const {
-  // Row by row over the ids just stored, in a loop the compiler vectorises: mixed pixel by
-  // pixel along with the shading, the sum cost as much as the rest of a missed pixel.
-  const auto width = std::uint32_t(image_.width());
+  // Over the ids just stored, row by row, as wide as the CPU allows: mixed pixel by pixel
+  // along with the shading, the sum cost as much as the rest of a missed pixel.
+  const auto width = std::size_t(image_.width());
   std::uint64_t sum = 0;
   for (int y = tile.y0; y < tile.y0 + tile.height; ++y) {
-    const std::uint32_t first = std::uint32_t(y) * width + std::uint32_t(tile.x0);
-    const std::uint32_t* prims = prim_ids_.data() + first;
-    for (std::uint32_t i = 0; i < std::uint32_t(tile.width); ++i)
-      sum += pixel_checksum(first + i, prims[i]);
+    const std::size_t first = std::size_t(y) * width + std::size_t(tile.x0);
+    sum += detail::checksum_row(prim_ids_.data() + first, std::uint32_t(first),
+                                std::size_t(tile.width));
   }
   return sum;
 }
@@ -282,27 +283,27 @@ void Renderer::shade_tile(const Strategy& strategy, std::size_t index, Slot& slo
 }
 
 void Renderer::put_colours(std::span<const SurfacePoint> surfaces) {
-  // A batch at a time: shade() in one loop, to_rgb8() in another, each of which the compiler
-  // vectorises, then the pixels.
-  constexpr std::size_t kBatch = 32;
-  float linear[3][kBatch];
-  std::uint8_t channels[3][kBatch];
-  for (std::size_t first = 0; first < surfaces.size(); first += kBatch) {
-    const std::size_t count = std::min(kBatch, surfaces.size() - first);
-    const SurfacePoint* batch = surfaces.data() + first;
+  // A batch at a time: the terms gathered, shade() and to_rgb8() as wide as the CPU allows
+  // (detail::colour_arithmetic), then the pixels.
+  using detail::kPixelBatch;
+  detail::ColourBatch batch;
+  for (std::size_t first = 0; first < surfaces.size(); first += kPixelBatch) {
+    const std::size_t count = std::min(kPixelBatch, surfaces.size() - first);
+    const SurfacePoint* points = surfaces.data() + first;
     for (std::size_t i = 0; i < count; ++i) {
-      const Vec3 colour = shade(batch[i].terms);
-      linear[0][i] = colour.x, linear[1][i] = colour.y, linear[2][i] = colour.z;
+      const ShadingTerms& terms = points[i].terms;
+      batch.headlight[i] = terms.headlight, batch.key[i] = terms.key;
+      batch.visibility[i] = terms.visibility, batch.ambient_occlusion[i] = terms.ambient_occlusion;
     }
-    if (motion_blurred()) {
-      for (std::size_t i = 0; i < count; ++i)
-        put_colour(batch[i].x, batch[i].y, {linear[0][i], linear[1][i], linear[2][i]});
-      continue;
+    detail::colour_arithmetic(batch, count, motion_blurred());
+    for (std::size_t i = 0; i < count; ++i) {
+      if (motion_blurred())
+        put_colour(points[i].x, points[i].y,
+                   {batch.linear[0][i], batch.linear[1][i], batch.linear[2][i]});
+      else
+        image_.at(points[i].x, points[i].y) = {batch.channel[0][i], batch.channel[1][i],
+                                               batch.channel[2][i]};
     }
-    for (int c = 0; c < 3; ++c)
-      for (std::size_t i = 0; i < count; ++i) channels[c][i] = to_channel(linear[c][i]);
-    for (std::size_t i = 0; i < count; ++i)
-      image_.at(batch[i].x, batch[i].y) = {channels[0][i], channels[1][i], channels[2][i]};
   }
 }
 
@@ -315,31 +316,26 @@ void Renderer::put_colour(int x, int y, const Vec3& linear) {
 }
 
 void Renderer::surface_points(std::span<const HitPixel> pixels, SurfacePoint* out) const {
-  // A batch at a time, in three loops: each hit's corners and normals gathered one by one; then
-  // the arithmetic, in a loop of plain floats that the compiler vectorises (one hit at a time,
-  // its four square roots and divisions were a fifth of the shading at 800x800); then the
-  // points written out.
-  constexpr std::size_t kBatch = 32;
-  int px[kBatch], py[kBatch];
-  float times[kBatch], u[kBatch], v[kBatch], t[kBatch];
-  float corner[3][3][kBatch];  // [c0, c1 - c0, c2 - c0][axis]
-  float normal[3][3][kBatch];  // [corner][axis]
-  float origin[3][kBatch], smooth[3][kBatch], geometric[3][kBatch], to_light[3][kBatch];
-  float headlight[kBatch], key[kBatch];
-  const auto load = [](const float(&from)[3][kBatch], std::size_t i) {
-    return Vec3{from[0][i], from[1][i], from[2][i]};
-  };
-  const auto store = [](float(&to)[3][kBatch], std::size_t i, const Vec3& value) {
+  // A batch at a time: each hit's corners and normals gathered one by one; then the arithmetic
+  // (detail::surface_arithmetic, as wide as the CPU allows: one hit at a time, its four square
+  // roots and divisions were a fifth of the shading at 800x800); then the points written out.
+  using detail::kPixelBatch;
+  detail::SurfaceBatch batch;
+  float times[kPixelBatch];
+  const auto store = [](detail::BatchVectors& to, std::size_t i, const Vec3& value) {
     to[0][i] = value.x, to[1][i] = value.y, to[2][i] = value.z;
   };
-  for (std::size_t first = 0; first < pixels.size(); first += kBatch) {
-    const std::size_t count = std::min(kBatch, pixels.size() - first);
-    const HitPixel* batch = pixels.data() + first;
+  const auto load = [](const detail::BatchVectors& from, std::size_t i) {
+    return Vec3{from[0][i], from[1][i], from[2][i]};
+  };
+  const detail::SurfaceFrame frame{&camera_, key_light_, surface_offset_};
+  for (std::size_t first = 0; first < pixels.size(); first += kPixelBatch) {
+    const std::size_t count = std::min(kPixelBatch, pixels.size() - first);
     for (std::size_t i = 0; i < count; ++i) {
-      const HitPixel& pixel = batch[i];
-      px[i] = pixel.x, py[i] = pixel.y;
+      const HitPixel& pixel = pixels[first + i];
+      batch.px[i] = pixel.x, batch.py[i] = pixel.y;
       times[i] = sample_time(pixel.x, pixel.y);
-      u[i] = pixel.hit.u, v[i] = pixel.hit.v, t[i] = pixel.hit.t;
+      batch.u[i] = pixel.hit.u, batch.v[i] = pixel.hit.v, batch.t[i] = pixel.hit.t;
       // Only the three corners are blended: the whole mesh at the ray's time is the
       // strategy's business.
       const KeyframeTime at = motion_blurred() ? animation_->locate(times[i]) : keyframe_time_;
@@ -348,48 +344,26 @@ void Renderer::surface_points(std::span<const HitPixel> pixels, SurfacePoint* ou
       const Face& face = animation_->faces()[pixel.hit.prim];
       const auto corner_at = [&](int k) { return lerp(start[face[k]], end[face[k]], at.t); };
       const Vec3 c0 = corner_at(0);
-      store(corner[0], i, c0);
-      store(corner[1], i, corner_at(1) - c0);
-      store(corner[2], i, corner_at(2) - c0);
+      store(batch.corner[0], i, c0);
+      store(batch.corner[1], i, corner_at(1) - c0);
+      store(batch.corner[2], i, corner_at(2) - c0);
       for (int k = 0; k < 3; ++k)
-        store(normal[k], i,
+        store(batch.normal[k], i,
               normals_per_hit_ ? animation_->blended_normal(face[k], at) : normals_[face[k]]);
     }
-    const Vec3 eye = camera_.spec().eye;
-    for (std::size_t i = 0; i < count; ++i) {
-      const Vec3 direction = camera_.direction(px[i], py[i]);
-      const auto facing_eye = [&](Vec3 n) { return dot(n, direction) > 0.0f ? -n : n; };
-      // Normals that cancel out (a fold in the mesh, a degenerate triangle) have no direction:
-      // look at the eye instead.
-      const auto or_towards_eye = [&](Vec3 n) { return dot(n, n) > 0.5f ? n : -direction; };
-      const Vec3 flat =
-          facing_eye(or_towards_eye(normalize(cross(load(corner[1], i), load(corner[2], i)))));
-      const Vec3 blended = normalize((1.0f - u[i] - v[i]) * load(normal[0], i) +
-                                     u[i] * load(normal[1], i) + v[i] * load(normal[2], i));
-      const Vec3 n = facing_eye(or_towards_eye(blended));
-      // Offset along the geometric normal: the smooth one may point into a neighbouring
-      // triangle.
-      const Vec3 point = eye + t[i] * direction + flat * surface_offset_;
-      const Vec3 light = key_light_ - point;
-      store(origin, i, point);
-      store(smooth, i, n);
-      store(geometric, i, flat);
-      store(to_light, i, light);
-      headlight[i] = std::max(0.0f, -dot(n, direction));
-      key[i] = std::max(0.0f, dot(n, normalize(light)));
-    }
+    detail::surface_arithmetic(frame, batch, count);
     for (std::size_t i = 0; i < count; ++i) {
       SurfacePoint& surface = out[first + i];
       surface = SurfacePoint{};
-      surface.x = px[i];
-      surface.y = py[i];
+      surface.x = batch.px[i];
+      surface.y = batch.py[i];
       surface.time = times[i];
-      surface.origin = load(origin, i);
-      surface.normal = load(smooth, i);
-      surface.geometric = load(geometric, i);
-      surface.to_light = load(to_light, i);
-      surface.terms.headlight = headlight[i];
-      surface.terms.key = key[i];
+      surface.origin = load(batch.origin, i);
+      surface.normal = load(batch.smooth, i);
+      surface.geometric = load(batch.geometric, i);
+      surface.to_light = load(batch.to_light, i);
+      surface.terms.headlight = batch.headlight[i];
+      surface.terms.key = batch.key[i];
     }
   }
 }

@@ -51,7 +51,7 @@ inline Vec3 shade(const ShadingTerms& terms) {
 /// One channel of to_rgb8().
 inline std::uint8_t to_channel(float linear) {
   // NaN (a shading bug) is black.
-  const float display = std::isnan(linear) ? 0.0f : std::sqrt(std::clamp(linear, 0.0f, 1.0f));
+  const float display = std::sqrt(std::isnan(linear) ? 0.0f : std::clamp(linear, 0.0f, 1.0f));
   // std::lround, which is a library call: for a float in [0, 255] the sum in double is exact,
   // so truncating it rounds half away from zero as lround does.
   return static_cast<std::uint8_t>(static_cast<double>(display * 255.0f) + 0.5);
