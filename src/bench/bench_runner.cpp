@@ -205,6 +205,11 @@ void advance(const BenchProgress& progress) {
   if (progress) progress();
 }
 
+// The frames one strategy plays at one size: each repetition's, and its untimed one.
+std::size_t frames_played(const BenchConfig& config, std::size_t frames) {
+  return config.reps * (frames + 1);
+}
+
 // One strategy's playbacks at one image size, one repetition at a time, so that the
 // repetitions of all strategies alternate (run_size()): a host whose speed drifts during the
 // run (these machines are shared) then slows every strategy's median alike, where playing each
@@ -363,7 +368,7 @@ Result<void> run_size(const BenchScene& scene, const BenchSize& size,
     if (!made[i].strategy) {
       row.checksum_ok = false;
       row.failure = made[i].error;
-      for (std::size_t k = 0; k < config.reps * (times.size() + 1); ++k) advance(progress);
+      for (std::size_t k = 0; k < frames_played(config, times.size()); ++k) advance(progress);
       continue;
     }
     const bool is_reference = i == reference;
@@ -425,7 +430,7 @@ std::size_t bench_total_frames(std::span<const BenchScene> scenes, std::size_t s
   for (const BenchScene& scene : scenes) {
     if (scene.animation == nullptr) continue;
     const std::size_t frames = bench_frame_times(*scene.animation, config).size();
-    total += config.sizes.size() * strategy_count * config.reps * (frames + 1);
+    total += config.sizes.size() * strategy_count * frames_played(config, frames);
   }
   return total;
 }

@@ -25,12 +25,6 @@ void PixelLoops<kIsa>::block_directions(const PinholeCamera& camera, int x0, int
 template <Isa kIsa>
 void PixelLoops<kIsa>::surface_arithmetic(const SurfaceFrame& frame, SurfaceBatch& b,
                                           std::size_t count) {
-  const auto load = [](const BatchVectors& from, std::size_t i) {
-    return Vec3{from[0][i], from[1][i], from[2][i]};
-  };
-  const auto store = [](BatchVectors& to, std::size_t i, const Vec3& value) {
-    to[0][i] = value.x, to[1][i] = value.y, to[2][i] = value.z;
-  };
   // Copies, which the stores to the batch cannot alias: the loop vectorises only so.
   const PinholeCamera camera = *frame.camera;
   const Vec3 eye = camera.spec().eye, key_light = frame.key_light;
@@ -42,17 +36,17 @@ void PixelLoops<kIsa>::surface_arithmetic(const SurfaceFrame& frame, SurfaceBatc
     // look at the eye instead.
     const auto or_towards_eye = [&](Vec3 n) { return dot(n, n) > 0.5f ? n : -direction; };
     const Vec3 flat =
-        facing_eye(or_towards_eye(normalize(cross(load(b.corner[1], i), load(b.corner[2], i)))));
-    const Vec3 blended = normalize((1.0f - b.u[i] - b.v[i]) * load(b.normal[0], i) +
-                                   b.u[i] * load(b.normal[1], i) + b.v[i] * load(b.normal[2], i));
+        facing_eye(or_towards_eye(normalize(cross(lane(b.corner[1], i), lane(b.corner[2], i)))));
+    const Vec3 blended = normalize((1.0f - b.u[i] - b.v[i]) * lane(b.normal[0], i) +
+                                   b.u[i] * lane(b.normal[1], i) + b.v[i] * lane(b.normal[2], i));
     const Vec3 n = facing_eye(or_towards_eye(blended));
     // Offset along the geometric normal: the smooth one may point into a neighbouring triangle.
     const Vec3 point = eye + b.t[i] * direction + flat * offset;
     const Vec3 light = key_light - point;
-    store(b.origin, i, point);
-    store(b.smooth, i, n);
-    store(b.geometric, i, flat);
-    store(b.to_light, i, light);
+    set_lane(b.origin, i, point);
+    set_lane(b.smooth, i, n);
+    set_lane(b.geometric, i, flat);
+    set_lane(b.to_light, i, light);
     b.headlight[i] = std::max(0.0f, -dot(n, direction));
     b.key[i] = std::max(0.0f, dot(n, normalize(light)));
   }

@@ -27,6 +27,14 @@ inline constexpr int kBlockPixels = 16;
 /// One coordinate per array, lane i holding pixel i of the batch.
 using BatchVectors = float[3][kPixelBatch];
 
+/// Lane i of `vectors`.
+inline Vec3 lane(const BatchVectors& vectors, std::size_t i) {
+  return {vectors[0][i], vectors[1][i], vectors[2][i]};
+}
+inline void set_lane(BatchVectors& vectors, std::size_t i, const Vec3& value) {
+  vectors[0][i] = value.x, vectors[1][i] = value.y, vectors[2][i] = value.z;
+}
+
 /// A batch of hits' surface points: what Renderer::surface_points gathers hit by hit (in),
 /// and what the arithmetic of a surface point gives back (out).
 struct SurfaceBatch {

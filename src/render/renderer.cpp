@@ -274,9 +274,8 @@ void Renderer::shade_tile(const Strategy& strategy, std::size_t index, Slot& slo
     ++hit;
   });
   surface_points(std::span(slot.hit_pixels.data(), surfaces), slot.surfaces.data());
-  const std::size_t hits = surfaces;
   tally.checksum = tile_checksum(tile);
-  tally.hits = hits;
+  tally.hits = surfaces;
   if (options_.shadows) trace_shadow_rays(strategy, slot, surfaces, tally);
   if (options_.ao_samples > 0) trace_occlusion_rays(strategy, slot, surfaces, tally);
   put_colours(std::span(slot.surfaces.data(), surfaces));
@@ -322,12 +321,7 @@ void Renderer::surface_points(std::span<const HitPixel> pixels, SurfacePoint* ou
   using detail::kPixelBatch;
   detail::SurfaceBatch batch;
   float times[kPixelBatch];
-  const auto store = [](detail::BatchVectors& to, std::size_t i, const Vec3& value) {
-    to[0][i] = value.x, to[1][i] = value.y, to[2][i] = value.z;
-  };
-  const auto load = [](const detail::BatchVectors& from, std::size_t i) {
-    return Vec3{from[0][i], from[1][i], from[2][i]};
-  };
+  using detail::lane, detail::set_lane;
   const detail::SurfaceFrame frame{&camera_, key_light_, surface_offset_};
   for (std::size_t first = 0; first < pixels.size(); first += kPixelBatch) {
     const std::size_t count = std::min(kPixelBatch, pixels.size() - first);
@@ -344,12 +338,12 @@ void Renderer::surface_points(std::span<const HitPixel> pixels, SurfacePoint* ou
       const Face& face = animation_->faces()[pixel.hit.prim];
       const auto corner_at = [&](int k) { return lerp(start[face[k]], end[face[k]], at.t); };
       const Vec3 c0 = corner_at(0);
-      store(batch.corner[0], i, c0);
-      store(batch.corner[1], i, corner_at(1) - c0);
-      store(batch.corner[2], i, corner_at(2) - c0);
+      set_lane(batch.corner[0], i, c0);
+      set_lane(batch.corner[1], i, corner_at(1) - c0);
+      set_lane(batch.corner[2], i, corner_at(2) - c0);
       for (int k = 0; k < 3; ++k)
-        store(batch.normal[k], i,
-              normals_per_hit_ ? animation_->blended_normal(face[k], at) : normals_[face[k]]);
+        set_lane(batch.normal[k], i,
+                 normals_per_hit_ ? animation_->blended_normal(face[k], at) : normals_[face[k]]);
     }
     detail::surface_arithmetic(frame, batch, count);
     for (std::size_t i = 0; i < count; ++i) {
@@ -358,10 +352,10 @@ void Renderer::surface_points(std::span<const HitPixel> pixels, SurfacePoint* ou
       surface.x = batch.px[i];
       surface.y = batch.py[i];
       surface.time = times[i];
-      surface.origin = load(batch.origin, i);
-      surface.normal = load(batch.smooth, i);
-      surface.geometric = load(batch.geometric, i);
-      surface.to_light = load(batch.to_light, i);
+      surface.origin = lane(batch.origin, i);
+      surface.normal = lane(batch.smooth, i);
+      surface.geometric = lane(batch.geometric, i);
+      surface.to_light = lane(batch.to_light, i);
       surface.terms.headlight = batch.headlight[i];
       surface.terms.key = batch.key[i];
     }

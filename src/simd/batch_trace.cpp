@@ -3,6 +3,7 @@
 #include <cassert>
 
 #include "bihrt/simd/isa.hpp"
+#include "isa_dispatch.hpp"
 #include "packet_kernels.hpp"
 
 namespace bihrt {
@@ -13,18 +14,12 @@ namespace {
 // the scalar path (and on paths this build has no kernels for, which set_active_isa refuses).
 template <class Packets, class Scalar>
 void on_active_path(Packets&& packets, Scalar&& scalar) {
-  switch (active_isa()) {
-#ifdef BIHRT_HAVE_AVX512_KERNELS
-    case Isa::kAvx512:
-      return packets.template operator()<simd::Lanes16>();
-#endif
-#ifdef BIHRT_HAVE_AVX2_KERNELS
-    case Isa::kAvx2:
-      return packets.template operator()<simd::Lanes8>();
-#endif
-    default:
-      return scalar();
-  }
+  detail::on_active_isa([&]<Isa kIsa>() {
+    if constexpr (kIsa == Isa::kScalar)
+      scalar();
+    else
+      packets.template operator()<typename simd::LanesOf<kIsa>::type>();
+  });
 }
 
 }  // namespace

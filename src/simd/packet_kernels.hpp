@@ -13,6 +13,7 @@
 #include "bihrt/bih/lazy_bih.hpp"
 #include "bihrt/bih/triangle_leaf.hpp"
 #include "bihrt/ray.hpp"
+#include "bihrt/simd/isa.hpp"
 #include "bihrt/still_part.hpp"
 
 /// The (node source, leaf triangles) pairs that the strategies trace in batches: eager and
@@ -26,6 +27,18 @@ namespace bihrt::simd {
 
 struct Lanes8;   // AVX2, lanes_avx2.hpp
 struct Lanes16;  // AVX-512, lanes_avx512.hpp
+
+/// The lane type of an instruction set's kernels.
+template <Isa>
+struct LanesOf;
+template <>
+struct LanesOf<Isa::kAvx2> {
+  using type = Lanes8;
+};
+template <>
+struct LanesOf<Isa::kAvx512> {
+  using type = Lanes16;
+};
 
 template <class L, class Nodes, class Triangles>
 void intersect_packets(const Nodes& nodes, const BBox& bounds, const Triangles& triangles,

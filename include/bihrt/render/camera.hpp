@@ -49,8 +49,9 @@ class PinholeCamera {
   }
 
   /// primary_ray() of the 16 pixels [x0, x0 + 4) x [y0, y0 + 4), row by row, into out[0, 16):
-  /// the same floats, computed 16 at a time so that the compiler takes the square roots and
-  /// divisions of several pixels in one instruction. One pixel at a time, those two held up
+  /// the same floats, computed 16 at a time as wide as the CPU allows (pixel_batches.hpp), the
+  /// square roots and divisions of several pixels in one instruction. One pixel at a time,
+  /// those two held up
   /// about 6 cycles a ray, a third of the tracing of a frame at 800x800 in which most rays miss
   /// the mesh (Ben's).
   void primary_rays_4x4(int x0, int y0, float time, Ray* out) const;
