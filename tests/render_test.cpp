@@ -12,6 +12,7 @@
 #include "bihrt/brute_force.hpp"
 #include "bihrt/render/camera.hpp"
 #include "bihrt/render/png.hpp"
+#include "bihrt/render/shading.hpp"
 #include "bihrt/simd/isa.hpp"
 #include "bihrt/strategies.hpp"
 #include "temp_dir.hpp"
@@ -140,6 +141,69 @@ TEST(Camera, SixteenRaysAtOnceAreEachPixelsRayBitForBit) {
       }
     }
   }
+}
+
+TEST(Shading, CosineAndSineOfTurnsAreWithinTwoUnitsInTheLastPlace) {
+  // Every 2^-16 of a turn, and the floats next to each eighth of a turn, where the nearest
+  // quarter and the sign choices change.
+  std::vector<float> turns;
+  for (int k = 0; k < 65536; ++k) turns.push_back(static_cast<float>(k) / 65536.0f);
+  for (int eighth = 0; eighth < 8; ++eighth) {
+    const float at = static_cast<float>(eighth) / 8.0f;
+    for (float u = at, step = 0; step < 4; ++step) turns.push_back(u = std::nextafter(u, 0.0f));
+    for (float u = at, step = 0; step < 4; ++step) turns.push_back(u = std::nextafter(u, 1.0f));
+  }
+  turns.push_back(std::nextafter(1.0f, 0.0f));
+  for (const float u : turns) {
+    if (u < 0.0f || u >= 1.0f) continue;
+    float cosine = 2.0f, sine = 2.0f;
+    cos_sin_of_turns(u, cosine, sine);
+    const double angle = 2.0 * std::numbers::pi * static_cast<double>(u);
+    SCOPED_TRACE(::testing::Message() << "turns " << u);
+    EXPECT_NEAR(cosine, std::cos(angle), 0x1p-23);
+    EXPECT_NEAR(sine, std::sin(angle), 0x1p-23);
+  }
+  float cosine = 0.0f, sine = 1.0f;
+  cos_sin_of_turns(0.0f, cosine, sine);
+  EXPECT_EQ(cosine, 1.0f);
+  EXPECT_EQ(sine, 0.0f);
+}
+
+TEST(Shading, OcclusionDirectionsAreCosineWeightedAndAboveTheTriangle) {
+  // Normals along and against each axis, and between them; over many samples a
+  // cosine-weighted direction has a mean cosine of 2/3 to the normal and no mean sideways.
+  const Vec3 normals[] = {{0, 0, 1},
+                          {0, 0, -1},
+                          {1, 0, 0},
+                          {0, -1, 0},
+                          {0.6f, 0, 0.8f},
+                          {-0.48f, 0.6f, -0.64f},
+                          {0.36f, -0.48f, 0.8f}};
+  constexpr std::uint32_t kSamples = 20000;
+  for (const Vec3& normal : normals) {
+    SCOPED_TRACE(::testing::Message()
+                 << "normal " << normal.x << " " << normal.y << " " << normal.z);
+    // Any unit vector across the normal.
+    const Vec3 other = std::abs(normal.x) < 0.9f ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+    const Vec3 across = normalize(cross(normal, other));
+    const Vec3 across_too = cross(normal, across);
+    double along_sum = 0, across_sum = 0, across_too_sum = 0;
+    for (std::uint32_t sample = 0; sample < kSamples; ++sample) {
+      const Vec3 d = occlusion_direction(normal, normal, sample * 7919u, sample);
+      ASSERT_NEAR(length(d), 1.0f, 1e-5f);
+      ASSERT_GE(dot(d, normal), 0.0f);
+      along_sum += dot(d, normal);
+      across_sum += dot(d, across);
+      across_too_sum += dot(d, across_too);
+    }
+    EXPECT_NEAR(along_sum / kSamples, 2.0 / 3.0, 0.01);
+    EXPECT_NEAR(across_sum / kSamples, 0.0, 0.01);
+    EXPECT_NEAR(across_too_sum / kSamples, 0.0, 0.01);
+  }
+  // A smooth normal tilted from the triangle's: no direction goes below the triangle.
+  const Vec3 geometric{0, 0, 1}, smooth = normalize(Vec3{0.8f, 0, 0.6f});
+  for (std::uint32_t sample = 0; sample < kSamples; ++sample)
+    ASSERT_GE(dot(occlusion_direction(smooth, geometric, sample, 3), geometric), 0.0f);
 }
 
 TEST(Render, EveryInstructionSetPathRendersTheScalarPathsImage) {

@@ -64,6 +64,13 @@ void PixelLoops<kIsa>::colour_arithmetic(ColourBatch& b, std::size_t count, bool
 }
 
 template <Isa kIsa>
+void PixelLoops<kIsa>::occlusion_directions(OcclusionBatch& b, std::size_t count) {
+  for (std::size_t i = 0; i < count; ++i)
+    set_lane(b.direction, i,
+             occlusion_direction(lane(b.smooth, i), lane(b.geometric, i), b.pixel[i], b.sample[i]));
+}
+
+template <Isa kIsa>
 std::uint64_t PixelLoops<kIsa>::checksum_row(const std::uint32_t* prims, std::uint32_t first,
                                              std::size_t count) {
   std::uint64_t sum = 0;

@@ -21,6 +21,10 @@ void colour_arithmetic(ColourBatch& batch, std::size_t count, bool linear_only) 
       [&]<Isa kIsa>() { PixelLoops<kIsa>::colour_arithmetic(batch, count, linear_only); });
 }
 
+void occlusion_directions(OcclusionBatch& batch, std::size_t count) {
+  on_active_isa([&]<Isa kIsa>() { PixelLoops<kIsa>::occlusion_directions(batch, count); });
+}
+
 std::uint64_t checksum_row(const std::uint32_t* prims, std::uint32_t first, std::size_t count) {
   return on_active_isa(
       [&]<Isa kIsa>() { return PixelLoops<kIsa>::checksum_row(prims, first, count); });

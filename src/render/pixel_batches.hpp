@@ -1,6 +1,6 @@
 // The renderer's arithmetic per pixel over batches of plain floats: the directions of a 4x4
-// block's primary rays, the surface points of a batch of hits, their colours, the checksum of
-// their ids.
+// block's primary rays, the surface points of a batch of hits, their colours, the directions of
+// a batch of ambient occlusion rays, the checksum of a row's ids.
 //
 // Written as loops the compiler vectorises, and compiled once per instruction set (the bodies
 // in pixel_batch_loops.hpp, included by pixel_batches_baseline.cpp, and by
@@ -63,6 +63,16 @@ struct ColourBatch {
   std::uint8_t channel[3][kPixelBatch];
 };
 
+/// A batch of ambient occlusion rays: each one's surface and sample in, occlusion_direction()
+/// out.
+struct OcclusionBatch {
+  // In.
+  BatchVectors smooth, geometric;
+  std::uint32_t pixel[kPixelBatch], sample[kPixelBatch];
+  // Out.
+  BatchVectors direction;
+};
+
 /// PinholeCamera::direction() of the 16 pixels [x0, x0 + 4) x [y0, y0 + 4), row by row.
 void block_directions(const PinholeCamera& camera, int x0, int y0,
                       float (&direction)[3][kBlockPixels]);
@@ -72,6 +82,8 @@ void surface_arithmetic(const SurfaceFrame& frame, SurfaceBatch& batch, std::siz
 /// those into `channel`.
 void colour_arithmetic(ColourBatch& batch, std::size_t count, bool linear_only);
 
+/// The directions of the first `count` rays of `batch`.
+void occlusion_directions(OcclusionBatch& batch, std::size_t count);
 /// The sum of pixel_checksum(first + i, prims[i]) for i < count: one row of a tile.
 std::uint64_t checksum_row(const std::uint32_t* prims, std::uint32_t first, std::size_t count);
 
@@ -83,6 +95,7 @@ struct PixelLoops {
                                float (&direction)[3][kBlockPixels]);
   static void surface_arithmetic(const SurfaceFrame& frame, SurfaceBatch& batch, std::size_t count);
   static void colour_arithmetic(ColourBatch& batch, std::size_t count, bool linear_only);
+  static void occlusion_directions(OcclusionBatch& batch, std::size_t count);
   static std::uint64_t checksum_row(const std::uint32_t* prims, std::uint32_t first,
                                     std::size_t count);
 };

@@ -387,7 +387,6 @@ void Renderer::trace_shadow_rays(const Strategy& strategy, Slot& slot, std::size
 
 void Renderer::trace_occlusion_rays(const Strategy& strategy, Slot& slot, std::size_t count,
                                     TileTally& tally) const {
-  const int width = image_.width();
   std::vector<SurfacePoint>& surfaces = slot.surfaces;
   for (std::size_t s = 0; s < count; ++s) surfaces[s].terms.ambient_occlusion = 0.0f;
   // Up to kOcclusionBatchSamples samples per batch, a pixel's samples side by side: sorted by
@@ -396,22 +395,8 @@ void Renderer::trace_occlusion_rays(const Strategy& strategy, Slot& slot, std::s
   const int samples = options_.ao_samples;
   for (int first = 0; first < samples; first += kOcclusionBatchSamples) {
     const int batch = std::min(kOcclusionBatchSamples, samples - first);
-    std::size_t rays = 0;
-    for (std::size_t s = 0; s < count; ++s) {
-      const SurfacePoint& surface = surfaces[s];
-      const auto pixel = static_cast<std::uint32_t>(surface.y * width + surface.x);
-      for (int sample = first; sample < first + batch; ++sample) {
-        // Each motion-blur sample draws directions of its own.
-        const auto index = static_cast<std::uint32_t>(sample_ * samples + sample);
-        Vec3 direction = cosine_hemisphere(surface.normal, hash_to_unit(pixel, index, 0),
-                                           hash_to_unit(pixel, index, 1));
-        // Around the smooth normal, part of the hemisphere lies below the triangle itself:
-        // mirror such directions back above it rather than count the triangle as an occluder.
-        const float below = dot(direction, surface.geometric);
-        if (below < 0.0f) direction -= (2.0f * below) * surface.geometric;
-        slot.rays[rays++] = Ray{surface.origin, direction, 0.0f, occlusion_distance_, surface.time};
-      }
-    }
+    const std::size_t rays = count * std::size_t(batch);
+    put_occlusion_rays(std::span(surfaces.data(), count), first, batch, slot.rays.data());
     strategy.occluded_batch(std::span<const Ray>(slot.rays.data(), rays),
                             std::span<std::uint8_t>(slot.occluded.data(), rays));
     for (std::size_t r = 0; r < rays; ++r)
@@ -420,6 +405,37 @@ void Renderer::trace_occlusion_rays(const Strategy& strategy, Slot& slot, std::s
   const float scale = 1.0f / static_cast<float>(samples);
   for (std::size_t s = 0; s < count; ++s) surfaces[s].terms.ambient_occlusion *= scale;
   tally.secondary_rays += count * std::size_t(samples);
+}
+
+void Renderer::put_occlusion_rays(std::span<const SurfacePoint> surfaces, int first, int batch,
+                                  Ray* rays) const {
+  // A batch of rays at a time: each one's surface gathered, the directions computed as wide as
+  // the CPU allows (detail::occlusion_directions: one at a time, the hash, the sine and cosine
+  // and the basis were a sixth of a frame with 4 samples), then the rays written.
+  using detail::kPixelBatch, detail::lane, detail::set_lane;
+  detail::OcclusionBatch lanes;
+  const SurfacePoint* owners[kPixelBatch];
+  const int width = image_.width();
+  std::size_t surface = 0;
+  int sample = first;  // of `surface`: the rays go surface by surface, `batch` samples each
+  const std::size_t total = surfaces.size() * std::size_t(batch);
+  for (std::size_t begin = 0; begin < total; begin += kPixelBatch) {
+    const std::size_t count = std::min(kPixelBatch, total - begin);
+    for (std::size_t i = 0; i < count; ++i) {
+      const SurfacePoint& point = surfaces[surface];
+      owners[i] = &point;
+      set_lane(lanes.smooth, i, point.normal);
+      set_lane(lanes.geometric, i, point.geometric);
+      lanes.pixel[i] = static_cast<std::uint32_t>(point.y * width + point.x);
+      // Each motion-blur sample draws directions of its own.
+      lanes.sample[i] = static_cast<std::uint32_t>(sample_ * options_.ao_samples + sample);
+      if (++sample == first + batch) sample = first, ++surface;
+    }
+    detail::occlusion_directions(lanes, count);
+    for (std::size_t i = 0; i < count; ++i)
+      rays[begin + i] = Ray{owners[i]->origin, lane(lanes.direction, i), 0.0f, occlusion_distance_,
+                            owners[i]->time};
+  }
 }
 
 }  // namespace bihrt

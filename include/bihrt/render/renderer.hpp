@@ -214,6 +214,10 @@ class Renderer {
                          TileTally& tally) const;
   void trace_occlusion_rays(const Strategy& strategy, Slot& slot, std::size_t count,
                             TileTally& tally) const;
+  // The occlusion rays of samples [first, first + batch) of each of `surfaces`, surface by
+  // surface, into `rays`.
+  void put_occlusion_rays(std::span<const SurfacePoint> surfaces, int first, int batch,
+                          Ray* rays) const;
 
   const Animation* animation_;
   PinholeCamera camera_;

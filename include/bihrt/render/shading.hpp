@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <numbers>
 
 #include "bihrt/render/image.hpp"
 #include "bihrt/vec3.hpp"
@@ -66,12 +67,83 @@ inline Rgb8 to_rgb8(const Vec3& linear) {
 /// (motion blur's samples) where light adds up.
 Vec3 to_linear(Rgb8 colour);
 
+namespace detail {
+
+/// A 32-bit avalanche mix (the "lowbias32" constants of Chris Wellons' hash prospector).
+inline std::uint32_t mix32(std::uint32_t x) {
+  x ^= x >> 16;
+  x *= 0x7feb352dU;
+  x ^= x >> 15;
+  x *= 0x846ca68bU;
+  x ^= x >> 16;
+  return x;
+}
+
+}  // namespace detail
+
+// Inline, as the next three are, so that the renderer's loop over a batch of occlusion rays
+// computes several at once (pixel_batches.hpp).
 /// A uniform number in [0, 1) that depends only on its three arguments, so that a render is the
 /// same on every run and on any number of threads (a hash, not a sequence).
-float hash_to_unit(std::uint32_t pixel, std::uint32_t sample, std::uint32_t dimension);
+inline float hash_to_unit(std::uint32_t pixel, std::uint32_t sample, std::uint32_t dimension) {
+  const std::uint32_t h =
+      detail::mix32(detail::mix32(detail::mix32(pixel) ^ sample) + dimension * 0x9e3779b9U);
+  // The top 24 bits fill a float's mantissa exactly, so the result is below 1. Through a signed
+  // int, which they fit, since that conversion has a vector instruction.
+  return static_cast<float>(static_cast<std::int32_t>(h >> 8)) * (1.0f / 16777216.0f);
+}
+
+/// The cosine and sine of the angle 2 pi `turns`, for `turns` in [0, 1), within two units in the
+/// last place. Plain arithmetic and choices of values rather than a call to the library, so
+/// that it vectorises and every instruction set's copy gives the same floats.
+inline void cos_sin_of_turns(float turns, float& cosine, float& sine) {
+  // The nearest quarter turn q, exact (4 turns has at most 24 significant bits, and so has its
+  // difference from q), and the angle past it, within an eighth of a turn either way.
+  const float quarters = 4.0f * turns;
+  const auto nearest = static_cast<std::int32_t>(quarters + 0.5f);
+  const float angle = (quarters - static_cast<float>(nearest)) * (std::numbers::pi_v<float> / 2);
+  const float z = angle * angle;
+  // Taylor series, which within pi / 4 fall short by less than 2e-9.
+  const float s =
+      angle *
+      (1.0f + z * (-1.0f / 6 + z * (1.0f / 120 + z * (-1.0f / 5040 + z * (1.0f / 362880)))));
+  const float c =
+      1.0f + z * (-0.5f + z * (1.0f / 24 + z * (-1.0f / 720 + z * (1.0f / 40320 - z / 3628800))));
+  // Turned by q quarters: (c, s), (-s, c), (-c, -s), (s, -c).
+  const std::int32_t quarter = nearest & 3;
+  const float along = (quarter & 1) ? s : c;
+  const float across = (quarter & 1) ? c : s;
+  cosine = (quarter == 1 || quarter == 2) ? -along : along;
+  sine = (quarter & 2) ? -across : across;
+}
 
 /// A direction on the hemisphere around unit `normal`, cosine-weighted (Malley's method: a
-/// uniform point on the disk lifted to the hemisphere), from two uniform numbers.
-Vec3 cosine_hemisphere(const Vec3& normal, float u1, float u2);
+/// uniform point on the disk lifted to the hemisphere), from two uniform numbers in [0, 1).
+inline Vec3 cosine_hemisphere(const Vec3& normal, float u1, float u2) {
+  // An orthonormal basis around the normal without branches on its direction
+  // (Duff et al., "Building an Orthonormal Basis, Revisited", JCGT 2017).
+  const float sign = std::copysign(1.0f, normal.z);
+  const float a = -1.0f / (sign + normal.z);
+  const float b = normal.x * normal.y * a;
+  const Vec3 tangent{1.0f + sign * normal.x * normal.x * a, sign * b, -sign * normal.x};
+  const Vec3 bitangent{b, sign + normal.y * normal.y * a, -normal.y};
+  const float radius = std::sqrt(u1);
+  float cosine = 0.0f, sine = 0.0f;
+  cos_sin_of_turns(u2, cosine, sine);
+  const float lift = std::sqrt(std::max(0.0f, 1.0f - u1));
+  return tangent * (radius * cosine) + bitangent * (radius * sine) + normal * lift;
+}
+
+/// Sample `sample` of pixel `pixel`'s ambient occlusion rays: a cosine-weighted direction
+/// around the smooth normal, mirrored above the triangle where it points below it (around the
+/// smooth normal, part of the hemisphere lies below the triangle itself, which must not count
+/// as its own occluder).
+inline Vec3 occlusion_direction(const Vec3& smooth, const Vec3& geometric, std::uint32_t pixel,
+                                std::uint32_t sample) {
+  const Vec3 direction =
+      cosine_hemisphere(smooth, hash_to_unit(pixel, sample, 0), hash_to_unit(pixel, sample, 1));
+  const float below = dot(direction, geometric);
+  return below < 0.0f ? direction - (2.0f * below) * geometric : direction;
+}
 
 }  // namespace bihrt
