@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cassert>
 
+#include "../simd/ray_fields.hpp"
+
 namespace bihrt {
 
 namespace {
@@ -61,34 +63,11 @@ RTCRay to_embree(const Ray& ray, float time) {
   return r;
 }
 
-// Lane `lane` of a packet; a lane past the end of the batch gets an empty segment as well as a
-// cleared valid bit, so that no kernel ever reads uninitialised floats.
-template <class Rays>
-void load_lane(Rays& rays, int lane, const RTCRay& r) {
-  rays.org_x[lane] = r.org_x;
-  rays.org_y[lane] = r.org_y;
-  rays.org_z[lane] = r.org_z;
-  rays.tnear[lane] = r.tnear;
-  rays.dir_x[lane] = r.dir_x;
-  rays.dir_y[lane] = r.dir_y;
-  rays.dir_z[lane] = r.dir_z;
-  rays.time[lane] = r.time;
-  rays.tfar[lane] = r.tfar;
-  rays.mask[lane] = r.mask;
-  rays.id[lane] = static_cast<unsigned>(lane);
-  rays.flags[lane] = 0;
-}
-
-RTCRay unused_lane() {
-  Ray ray{{0.0f, 0.0f, 0.0f}, {1.0f, 1.0f, 1.0f}};
-  ray.tmin = 0.0f;
-  ray.tmax = -kInfinity;
-  return to_embree(ray, 0.0f);
-}
-
 Hit to_hit(unsigned geom_id, float tfar, unsigned prim_id, float u, float v) {
-  if (geom_id == RTC_INVALID_GEOMETRY_ID) return Hit{};
-  return Hit{tfar, prim_id, u, v};
+  // Choices of values rather than a branch, which a packet's lanes mispredict.
+  const bool found = geom_id != RTC_INVALID_GEOMETRY_ID;
+  return Hit{found ? tfar : kInfinity, found ? prim_id : kNoPrim, found ? u : 0.0f,
+             found ? v : 0.0f};
 }
 
 RTCIntersectContext batch_context() {
@@ -100,19 +79,38 @@ RTCIntersectContext batch_context() {
 }
 
 // Fills a packet with batch rays first .. first + N (or fewer at the end), returns the count.
+// The fields go through bihrt's own transposes (ray_fields()), as an Embree user who filled
+// packets from an array of rays would write them: lane by lane through scalar stores, a packet
+// cost more than Embree's traversal of it (14% of embree-refit's frame on the hand at 800x800).
 template <int N, class Rays>
 int load_packet(const EmbreeRayBatch& batch, std::size_t first, Rays& rays, int* valid) {
   const int count = static_cast<int>(std::min<std::size_t>(N, batch.size() - first));
-  const RTCRay unused = unused_lane();
+  std::uint32_t index[N];
+  for (int lane = 0; lane < count; ++lane)
+    index[lane] = batch.ray_index(first + static_cast<std::size_t>(lane));
+  const bool consecutive = batch.order.empty();
+  simd::ray_fields(batch.rays.data() + (consecutive ? first : 0), consecutive ? nullptr : index,
+                   count,
+                   {rays.org_x, rays.org_y, rays.org_z, rays.dir_x, rays.dir_y, rays.dir_z,
+                    rays.tnear, rays.tfar});
   for (int lane = 0; lane < N; ++lane) {
-    const bool live = lane < count;
-    if (live) {
-      const std::uint32_t index = batch.ray_index(first + static_cast<std::size_t>(lane));
-      load_lane(rays, lane, to_embree(batch.rays[index], batch.time_of(index)));
-    } else {
-      load_lane(rays, lane, unused);
-    }
-    valid[lane] = live ? -1 : 0;
+    rays.time[lane] = batch.time;
+    rays.mask[lane] = ~0u;
+    rays.id[lane] = static_cast<unsigned>(lane);
+    rays.flags[lane] = 0;
+    valid[lane] = -1;
+  }
+  if (!batch.times.empty())
+    for (int lane = 0; lane < count; ++lane) rays.time[lane] = batch.times[index[lane]];
+  // A lane past the end of the batch gets an empty segment as well as a cleared valid bit, so
+  // that no kernel ever reads uninitialised floats.
+  for (int lane = count; lane < N; ++lane) {
+    rays.org_x[lane] = rays.org_y[lane] = rays.org_z[lane] = 0.0f;
+    rays.dir_x[lane] = rays.dir_y[lane] = rays.dir_z[lane] = 1.0f;
+    rays.tnear[lane] = 0.0f;
+    rays.tfar[lane] = -kInfinity;
+    rays.time[lane] = 0.0f;
+    valid[lane] = 0;
   }
   return count;
 }
@@ -126,10 +124,16 @@ void intersect_packets(RTCScene scene, const EmbreeRayBatch& batch, std::span<Hi
     const int count = load_packet<N>(batch, first, packet.ray, valid);
     for (int lane = 0; lane < N; ++lane) packet.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
     Packet<N>::intersect(valid, scene, &context, &packet);
+    Hit lanes[N];
+    for (int lane = 0; lane < N; ++lane)
+      lanes[lane] = to_hit(packet.hit.geomID[lane], packet.ray.tfar[lane], packet.hit.primID[lane],
+                           packet.hit.u[lane], packet.hit.v[lane]);
+    if (batch.order.empty()) {
+      std::copy_n(lanes, count, hits.begin() + static_cast<std::ptrdiff_t>(first));
+      continue;
+    }
     for (int lane = 0; lane < count; ++lane)
-      hits[batch.ray_index(first + static_cast<std::size_t>(lane))] =
-          to_hit(packet.hit.geomID[lane], packet.ray.tfar[lane], packet.hit.primID[lane],
-                 packet.hit.u[lane], packet.hit.v[lane]);
+      hits[batch.ray_index(first + static_cast<std::size_t>(lane))] = lanes[lane];
   }
 }
 

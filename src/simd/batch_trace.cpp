@@ -76,6 +76,25 @@ void occluded_triangles_batch(const StillPart& still, const Nodes& nodes, const 
       });
 }
 
+namespace simd {
+
+void ray_fields(const Ray* rays, const std::uint32_t* index, int count,
+                float* const (&fields)[kRayFields]) {
+  assert(count >= 0 && count <= kMaxRayFieldLanes);
+  on_active_path([&]<class L>() { simd::ray_fields<L>(rays, index, count, fields); },
+                 [&] {
+                   for (int lane = 0; lane < count; ++lane) {
+                     const Ray& ray = rays[index ? index[lane] : std::uint32_t(lane)];
+                     const float values[kRayFields] = {
+                         ray.origin.x,    ray.origin.y,    ray.origin.z, ray.direction.x,
+                         ray.direction.y, ray.direction.z, ray.tmin,     ray.tmax};
+                     for (int f = 0; f < kRayFields; ++f) fields[f][lane] = values[f];
+                   }
+                 });
+}
+
+}  // namespace simd
+
 #define BIHRT_INSTANTIATE_BATCH_TRACE(Nodes, Triangles)                                            \
   template void intersect_triangles_batch(const Nodes&, const BBox&, const Triangles&,             \
                                           std::span<const Ray>, std::span<Hit>);                   \

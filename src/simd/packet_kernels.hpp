@@ -15,6 +15,7 @@
 #include "bihrt/ray.hpp"
 #include "bihrt/simd/isa.hpp"
 #include "bihrt/still_part.hpp"
+#include "ray_fields.hpp"
 
 /// The (node source, leaf triangles) pairs that the strategies trace in batches: eager and
 /// refit, lazy, and the precomputed keyframe-pair trees.
@@ -56,6 +57,10 @@ template <class L, class Nodes, class Triangles>
 void occluded_packets(const StillPart& still, const Nodes& nodes, const BBox& bounds,
                       const Triangles& triangles, std::span<const Ray> rays,
                       std::span<std::uint8_t> occluded);
+
+template <class L>
+void ray_fields(const Ray* rays, const std::uint32_t* index, int count,
+                float* const (&fields)[kRayFields]);
 
 }  // namespace bihrt::simd
 

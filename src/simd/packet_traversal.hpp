@@ -123,6 +123,33 @@ struct GatheredRays {
   }
 };
 
+/// ray_fields.hpp's ray_fields() on lanes L: W rays at a time, by the same transposes as
+/// GatheredRays.
+template <class L>
+void ray_fields(const Ray* rays, const std::uint32_t* index, int count,
+                float* const (&fields)[kRayFields]) {
+  constexpr int W = L::kWidth;
+  for (int first = 0; first < count; first += W) {
+    const int n = std::min(W, count - first);
+    const float* row[W];
+    for (int lane = 0; lane < n; ++lane)
+      row[lane] = &rays[index ? index[first + lane] : std::uint32_t(first + lane)].origin.x;
+    for (int lane = n; lane < W; ++lane) row[lane] = row[n - 1];
+    typename L::Float lanes[kRayFields];
+    L::load_transposed(row, lanes);
+    if (n == W) {
+      for (int f = 0; f < kRayFields; ++f) L::store_unaligned(fields[f] + first, lanes[f]);
+      continue;
+    }
+    // The last, partial group: the fields may have room for no more (a packet of 4).
+    alignas(64) float part[W];
+    for (int f = 0; f < kRayFields; ++f) {
+      L::store(part, lanes[f]);
+      std::copy_n(part, n, fields[f] + first);
+    }
+  }
+}
+
 /// The rays of one chunk, lane by lane, with the per-ray constants of traversal and of the
 /// watertight test: make_traversal_ray, make_watertight_ray and clip_to_box of the scalar
 /// code, computed for all lanes at once with the same operations.
