@@ -25,7 +25,8 @@ EagerStrategy::EagerStrategy(const Animation& animation, const BihConfig& config
 void EagerStrategy::prepare(float time) {
   // A frame after one without batches (the first, one after idling under auto, or a caller
   // tracing single rays) goes by the rays a caller expects, or, with none, is cut.
-  std::size_t rays = rays_since_prepare_.exchange(0, std::memory_order_relaxed);
+  std::size_t rays = rays_since_prepare_.total();
+  rays_since_prepare_.clear();
   if (rays == 0) rays = expected_rays_;
   expected_rays_ = 0;
   cut_this_frame_ =
@@ -254,7 +255,8 @@ void PrecomputedStrategy::prepare(float time) {
   // frame's. Hits rather than rays, since a ray that misses the mesh (or, with the still parts
   // apart, stops at a still triangle first) visits few of the tree's nodes; occlusion rays all
   // count, since they start on the surface.
-  const std::size_t hits = hits_at_prepared_time_.exchange(0, std::memory_order_relaxed);
+  const std::size_t hits = hits_at_prepared_time_.total();
+  hits_at_prepared_time_.clear();
   const BihTree& tree = tree_at(prepared_);
   if (hits < kSnapshotHitsPerTriangle * tree.prim_ids.size()) return snapshot_.clear();
   if (snapshot_.holds(prepared_)) return;
@@ -378,7 +380,7 @@ void PrecomputedStrategy::trace_batch(std::span<const Ray> rays, std::span<Answe
     // Only rays at the prepared time could use a snapshot (not those of an open shutter).
     if (!identical(at, prepared_)) return;
     const auto hits = static_cast<std::size_t>(std::count_if(out.begin(), out.end(), is_hit));
-    hits_at_prepared_time_.fetch_add(hits, std::memory_order_relaxed);
+    hits_at_prepared_time_.add(hits);
   });
 }
 

@@ -15,7 +15,6 @@
 // and again once its refits have loosened the tree; the lazy tree, node by node as it builds.
 #pragma once
 
-#include <atomic>
 #include <cstddef>
 #include <optional>
 #include <string_view>
@@ -34,6 +33,7 @@
 #include "bihrt/bih/tree_stats.hpp"
 #include "bihrt/bih/triangle_leaf.hpp"
 #include "bihrt/bih/vertex_bounds.hpp"
+#include "bihrt/per_thread.hpp"
 #include "bihrt/strategy.hpp"
 
 namespace bihrt {
@@ -70,9 +70,7 @@ class EagerStrategy : public Strategy {
 
  protected:
   GatheredTriangles gathered_triangles() const { return {tree_.prim_ids, triangles_}; }
-  void tally_batch(std::size_t rays) const {
-    rays_since_prepare_.fetch_add(rays, std::memory_order_relaxed);
-  }
+  void tally_batch(std::size_t rays) const { rays_since_prepare_.add(rays); }
 
   const Animation& animation_;
   BihConfig config_;
@@ -82,8 +80,10 @@ class EagerStrategy : public Strategy {
   std::vector<TriangleVertices> triangles_;  // the frame's triangles in leaf order
   EmptySpaceCutScratch cut_scratch_;
   bool cut_this_frame_ = false;
-  // Rays traced in batches since the last prepare(): what decides whether cuts pay.
-  mutable std::atomic<std::size_t> rays_since_prepare_{0};
+  // Rays traced in batches since the last prepare(): what decides whether cuts pay. Striped:
+  // one counter that every thread's batches added to was a line the cores took from each other
+  // on every batch, about 4% of the trace at 800x800 (tiles of 16x16 are 2,500 batches).
+  mutable StripedTally rays_since_prepare_;
   std::size_t expected_rays_ = 0;  // expect_rays(), for the next prepare() only
 };
 
@@ -272,8 +272,8 @@ class PrecomputedStrategy final : public Strategy {
   double setup_ms_ = 0.0;
   PairTreeSnapshot snapshot_;
   // Hits at the prepared time found in batches since the last prepare(): what decides whether
-  // a snapshot pays.
-  mutable std::atomic<std::size_t> hits_at_prepared_time_{0};
+  // a snapshot pays. Striped, as eager's ray count is.
+  mutable StripedTally hits_at_prepared_time_;
 };
 
 /// The statistics of the tree a BIH strategy uses for global time T (after prepare(T)): the
