@@ -7,6 +7,7 @@
 
 #include "bihrt/bih/traversal.hpp"
 #include "cut_choice.hpp"
+#include "scratch_growth.hpp"
 #include "slot_block.hpp"
 
 namespace bihrt {
@@ -157,11 +158,16 @@ class CutPass {
   void emit_tree(BihTree& tree, std::size_t can_cut) {
     const std::size_t capacity = capacity_for(tree.node_count, can_cut, config_);
     assert(capacity <= BihNode::kMaxIndex);
-    if (scratch_.nodes.size() < capacity) scratch_.nodes.resize(capacity);
+    detail::grow_with_headroom(scratch_.nodes, capacity);
     Block block;
     tree.node_count = emit(0, 0, tree.bounds, 0, 0, block);
     tree.node_slots = slots_.load();
     std::swap(tree.nodes, scratch_.nodes);
+    // The next pass writes into the array the tree had: grown now to this one's size, room to
+    // spare included, rather than in the frame of that pass (refit's first rebuild after its
+    // first build took 1.2 ms instead of 0.4 on the hand, for the page faults of the array
+    // growing).
+    if (scratch_.nodes.size() < tree.nodes.size()) scratch_.nodes.resize(tree.nodes.size());
   }
 
  private:
@@ -191,7 +197,7 @@ template <class SlotBox>
 void cut_tree(BihTree& tree, SlotBox slot_box, const EmptySpaceCutConfig& config,
               EmptySpaceCutScratch& scratch) {
   if (config.max_cuts_per_node == 0 || tree.prim_ids.empty()) return;
-  if (scratch.facts.size() < tree.node_slots) scratch.facts.resize(tree.node_slots);
+  detail::grow_with_headroom(scratch.facts, tree.node_slots);
   CutPass<SlotBox> pass(tree, slot_box, scratch.facts, config, scratch);
   typename CutPass<SlotBox>::Subtree root;
   pass.gather(0, 0, root);
@@ -212,7 +218,7 @@ void add_empty_space_cuts(BihTree& tree, std::span<const TriangleVertices> slot_
                           EmptySpaceCutScratch& scratch) {
   if (config.max_cuts_per_node == 0 || tree.prim_ids.empty()) return;
   // Room for the nodes a partitioning build left without facts, which are gathered here.
-  if (build.node_facts.size() < tree.node_slots) build.node_facts.resize(tree.node_slots);
+  detail::grow_with_headroom(build.node_facts, tree.node_slots);
   CutPass pass(tree, TriangleBox{slot_triangles}, build.node_facts, config, scratch);
   // Without the bottom-up pass, which counts them, every inner node and every leaf of at least
   // min_triangles may get cuts.

@@ -7,6 +7,7 @@
 #include <tbb/parallel_reduce.h>
 
 #include "key_sort.hpp"
+#include "scratch_growth.hpp"
 #include "sorted_build.hpp"
 
 namespace bihrt {
@@ -267,7 +268,7 @@ double refit_frame_bih(std::span<const Face> faces, const BlendedFrame& frame, B
                        bool regather, RefitOrder* order) {
   tree.bounds = frame.bounds;
   if (tree.prim_ids.empty()) return 0.0;
-  if (scratch.node_facts.size() < tree.node_slots) scratch.node_facts.resize(tree.node_slots);
+  detail::grow_with_headroom(scratch.node_facts, tree.node_slots);
   RefitOrder own_order;
   if (order == nullptr) order = &own_order;
   if (order->empty()) make_refit_order(tree, faces, *order);
