@@ -210,7 +210,12 @@ void record_auto_frame(AutoEstimates& estimates, AutoChoice served, const FrameM
   if (!consecutive)
     inner.catch_up_ms =
         caught_up && inner.prepare_ms ? std::max(0.0, frame.prepare_ms - *inner.prepare_ms) : 0.0;
-  if (!(caught_up && inner.prepare_ms)) update(inner.prepare_ms, frame.prepare_ms, smoothed);
+  double prepare_ms = frame.prepare_ms;
+  if (frame.prepare_rebuilt && consecutive && inner.prepare_ms)
+    prepare_ms = *inner.prepare_ms + std::max(0.0, prepare_ms - *inner.prepare_ms) /
+                                         double(inner.frames_since_rebuild + 1);
+  inner.frames_since_rebuild = frame.prepare_rebuilt ? 0 : inner.frames_since_rebuild + 1;
+  if (!(caught_up && inner.prepare_ms)) update(inner.prepare_ms, prepare_ms, smoothed);
   if (resized)
     for (const AutoChoice c : kAutoChoices)
       estimates[c].frames_measured = std::min(estimates[c].frames_measured, 1u);

@@ -463,6 +463,42 @@ TEST(AutoDecision, RecordingKeepsThePrepareOfOneBackFromIdlingThatCaughtUp) {
   EXPECT_DOUBLE_EQ(*fresh[AutoChoice::kRefit].prepare_ms, 4.5);
 }
 
+TEST(AutoDecision, RecordingSpreadsARebuildWhileServingOverTheFramesSinceTheLast) {
+  AutoEstimates e;
+  const InnerEstimate& refit = e[AutoChoice::kRefit];
+  // Twenty frames of 0.1 ms refits, then one that rebuilds in 0.5: its 0.4 extra is spread
+  // over the 21 frames since it served first.
+  for (int frame = 0; frame < 20; ++frame)
+    record_auto_frame(e, AutoChoice::kRefit, {1000, 1.0, 0.1});
+  ASSERT_DOUBLE_EQ(*refit.prepare_ms, 0.1);
+  record_auto_frame(e, AutoChoice::kRefit, {1000, 1.0, 0.5, true});
+  const double spread = 0.1 + kAutoSmoothing * (0.4 / 21.0);
+  EXPECT_DOUBLE_EQ(*refit.prepare_ms, spread);
+  EXPECT_EQ(refit.frames_since_rebuild, 0u);
+  // A second rebuild right after it counts whole: a strategy that rebuilds every frame pays
+  // for every rebuild.
+  record_auto_frame(e, AutoChoice::kRefit, {1000, 1.0, 0.5, true});
+  EXPECT_DOUBLE_EQ(*refit.prepare_ms, spread + kAutoSmoothing * (0.5 - spread));
+  // Against a loser 5% dearer than its frames, the spread rebuild keeps refit serving (whole,
+  // at the moving average's weight, it would have made refit the dearer).
+  AutoEstimates close;
+  for (const AutoChoice c : {AutoChoice::kLazy, AutoChoice::kEager}) {
+    close[c].ms_per_ray = 2e-3;
+    close[c].prepare_ms = 0.3;
+    close[c].frames_idle = 1;
+    close[c].frames_measured = 8;
+  }
+  for (int frame = 0; frame < 20; ++frame) {
+    record_auto_frame(close, AutoChoice::kRefit, {1000, 1.0, 0.1});
+    close[AutoChoice::kPrecomputed].ms_per_ray = 1.155e-3;
+    close[AutoChoice::kPrecomputed].prepare_ms = 0.0;
+    close[AutoChoice::kPrecomputed].frames_idle = 1;
+    close[AutoChoice::kPrecomputed].frames_measured = 8;
+  }
+  record_auto_frame(close, AutoChoice::kRefit, {1000, 1.0, 0.5, true});
+  EXPECT_EQ(decide_auto_strategy(close).choice, AutoChoice::kRefit);
+}
+
 TEST(AutoDecision, RecordingLeavesOutALoneFrameFarDearerThanTheAverage) {
   AutoEstimates e;
   const InnerEstimate& eager = e[AutoChoice::kEager];

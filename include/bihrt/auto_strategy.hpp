@@ -110,6 +110,11 @@ struct InnerEstimate {
   /// caught up on the frames it missed (refit's rebuild; FrameMeasurement::prepare_rebuilt), or
   /// 0: part of what measuring it again costs, so it lengthens its remeasurement period.
   double catch_up_ms = 0.0;
+  /// Frames it has served in a row since its prepare last rebuilt (refit): a rebuild while
+  /// serving counts its excess spread over that many frames and itself, not whole (one in 30
+  /// frames of the hand at 200x200 cost 0.4 ms against refit's 0.07, and taken at the moving
+  /// average's weight it made refit look 20% dearer and handed the frames to a loser).
+  std::uint32_t frames_since_rebuild = 0;
   /// The strategy that served right after it last did, and that one's cost per ray then: its
   /// change since scales ms_per_ray while this one idles.
   std::optional<AutoChoice> successor;
@@ -177,8 +182,9 @@ inline AutoChoice choose_auto_strategy(const AutoEstimates& estimates) {
 /// also served the frame before, else replacing its old costs, which were measured on a view
 /// at least one frame old, so that a re-measurement can reverse the decision at once. A lone
 /// frame that traced kAutoHiccupFactor times dearer than predicted leaves the figure at the
-/// prediction, and a rebuild on a frame back from idling (FrameMeasurement::prepare_rebuilt)
-/// leaves a measured prepare figure as it was, its excess kept as catch_up_ms.
+/// prediction, a rebuild on a frame back from idling (FrameMeasurement::prepare_rebuilt)
+/// leaves a measured prepare figure as it was, its excess kept as catch_up_ms, and one while
+/// serving counts its excess spread over the frames since the last (frames_since_rebuild).
 void record_auto_frame(AutoEstimates& estimates, AutoChoice served, const FrameMeasurement& frame);
 
 /// The strategy named "auto". Costs are measured on the batch calls only, which the renderer
