@@ -396,6 +396,28 @@ struct LeafLanes {
     for (int v = 0; v < 3; ++v)
       for (int a = 0; a < 3; ++a) coordinates[v][a] = L::load_masked(gathered[v][a], present);
   }
+
+  /// A frame's triangles, which lie in slot order: their first eight floats by the transposes
+  /// of GatheredRays, the ninth one by one. Through the array above, scalar stores that the
+  /// vector loads could not forward, building the lanes was a tenth of Ben's frames with
+  /// ambient occlusion at 200x200, where few rays reach each leaf.
+  LeafLanes(const GatheredTriangles& triangles, std::uint32_t first, int count)
+      : present(L::from_bits((LaneBits(1) << count) - 1)) {
+    static_assert(sizeof(TriangleVertices) == 9 * sizeof(float) &&
+                  std::is_standard_layout_v<TriangleVertices> && sizeof(Vec3) == 3 * sizeof(float));
+    const TriangleVertices* tri = triangles.vertices.data() + first;
+    const float* row[L::kWidth];
+    alignas(64) float last[L::kWidth] = {};
+    for (int k = 0; k < count; ++k) {
+      row[k] = &tri[k].a.x;
+      last[k] = tri[k].c.z;
+    }
+    for (int k = count; k < L::kWidth; ++k) row[k] = row[count - 1];
+    F fields[8];
+    L::load_transposed(row, fields);
+    for (int f = 0; f < 8; ++f) coordinates[f / 3][f % 3] = fields[f];
+    coordinates[2][2] = L::load(last);
+  }
 };
 
 /// Coordinate `axis` of vertex `vertex` (0, 1, 2: a, b, c) of each lane's triangle: the same
