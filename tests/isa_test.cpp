@@ -98,27 +98,31 @@ TEST(RayFields, EveryPathLaysOutEachRaysFieldsInItsLane) {
     const auto f = [&](int field) { return static_cast<float>(r * 10 + field) + 0.25f; };
     rays.push_back(Ray{{f(0), f(1), f(2)}, {f(3), f(4), -f(5)}, f(6), f(7), f(8)});
   }
-  std::vector<std::uint32_t> shuffled;  // 16 of the 40, out of order
-  for (std::uint32_t r = 0; r < 16; ++r) shuffled.push_back((r * 7 + 3) % 40);
+  std::vector<std::uint32_t> in_order, shuffled;  // 16 of the 40 each
+  for (std::uint32_t r = 0; r < 16; ++r) {
+    in_order.push_back(3 + r);
+    shuffled.push_back((r * 7 + 3) % 40);
+  }
   const auto expected = [&](const Ray& ray) {
     return std::vector<float>{ray.origin.x,    ray.origin.y,    ray.origin.z, ray.direction.x,
                               ray.direction.y, ray.direction.z, ray.tmin,     ray.tmax};
   };
   for (const Isa isa : supported_isas()) {
     const ScopedIsa path(isa);
-    const std::uint32_t* const orders[] = {nullptr, shuffled.data()};
-    for (const std::uint32_t* index : orders)
+    for (const std::vector<std::uint32_t>* order : {&in_order, &shuffled})
       for (int count = 0; count <= simd::kMaxRayFieldLanes; ++count) {
-        SCOPED_TRACE(::testing::Message() << isa_name(isa) << (index ? " shuffled" : " in order")
-                                          << ", " << count << " rays");
+        const std::uint32_t* index = order->data();
+        SCOPED_TRACE(::testing::Message()
+                     << isa_name(isa) << (order == &shuffled ? " shuffled" : " in order") << ", "
+                     << count << " rays");
         float storage[simd::kRayFields][simd::kMaxRayFieldLanes + 1];
         for (auto& row : storage) std::fill(std::begin(row), std::end(row), -1.0f);
         float* const fields[simd::kRayFields] = {storage[0], storage[1], storage[2], storage[3],
                                                  storage[4], storage[5], storage[6], storage[7]};
-        simd::ray_fields(rays.data() + (index ? 0 : 3), index, count, fields);
+        simd::ray_fields(rays, index, count, fields);
         for (int lane = 0; lane <= simd::kMaxRayFieldLanes; ++lane) {
           const bool filled = lane < count;
-          const Ray& ray = rays[index ? (filled ? index[lane] : 0) : std::size_t(3 + lane)];
+          const Ray& ray = rays[filled ? index[lane] : 0];
           for (int f = 0; f < simd::kRayFields; ++f)
             EXPECT_EQ(std::bit_cast<std::uint32_t>(storage[f][lane]),
                       std::bit_cast<std::uint32_t>(filled ? expected(ray)[std::size_t(f)] : -1.0f))

@@ -50,6 +50,12 @@ class StripedTally {
   void clear() {
     stripes_.for_each([](auto& stripe) { stripe.store(0, std::memory_order_relaxed); });
   }
+  /// The sum, leaving the tally at zero (between frames, when no thread adds).
+  std::uint64_t take() {
+    const std::uint64_t sum = total();
+    clear();
+    return sum;
+  }
 
  private:
   PerThread<std::atomic<std::uint64_t>> stripes_;

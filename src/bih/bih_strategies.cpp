@@ -25,8 +25,7 @@ EagerStrategy::EagerStrategy(const Animation& animation, const BihConfig& config
 void EagerStrategy::prepare(float time) {
   // A frame after one without batches (the first, one after idling under auto, or a caller
   // tracing single rays) goes by the rays a caller expects, or, with none, is cut.
-  std::size_t rays = rays_since_prepare_.total();
-  rays_since_prepare_.clear();
+  std::size_t rays = rays_since_prepare_.take();
   if (rays == 0) rays = expected_rays_;
   expected_rays_ = 0;
   cut_this_frame_ =
@@ -255,8 +254,7 @@ void PrecomputedStrategy::prepare(float time) {
   // frame's. Hits rather than rays, since a ray that misses the mesh (or, with the still parts
   // apart, stops at a still triangle first) visits few of the tree's nodes; occlusion rays all
   // count, since they start on the surface.
-  const std::size_t hits = hits_at_prepared_time_.total();
-  hits_at_prepared_time_.clear();
+  const std::size_t hits = hits_at_prepared_time_.take();
   const BihTree& tree = tree_at(prepared_);
   if (hits < kSnapshotHitsPerTriangle * tree.prim_ids.size()) return snapshot_.clear();
   if (snapshot_.holds(prepared_)) return;

@@ -88,9 +88,7 @@ int load_packet(const EmbreeRayBatch& batch, std::size_t first, Rays& rays, int*
   std::uint32_t index[N];
   for (int lane = 0; lane < count; ++lane)
     index[lane] = batch.ray_index(first + static_cast<std::size_t>(lane));
-  const bool consecutive = batch.order.empty();
-  simd::ray_fields(batch.rays.data() + (consecutive ? first : 0), consecutive ? nullptr : index,
-                   count,
+  simd::ray_fields(batch.rays, index, count,
                    {rays.org_x, rays.org_y, rays.org_z, rays.dir_x, rays.dir_y, rays.dir_z,
                     rays.tnear, rays.tfar});
   for (int lane = 0; lane < N; ++lane) {

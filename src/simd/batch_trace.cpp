@@ -78,13 +78,13 @@ void occluded_triangles_batch(const StillPart& still, const Nodes& nodes, const 
 
 namespace simd {
 
-void ray_fields(const Ray* rays, const std::uint32_t* index, int count,
+void ray_fields(std::span<const Ray> rays, const std::uint32_t* index, int count,
                 float* const (&fields)[kRayFields]) {
   assert(count >= 0 && count <= kMaxRayFieldLanes);
   on_active_path([&]<class L>() { simd::ray_fields<L>(rays, index, count, fields); },
                  [&] {
                    for (int lane = 0; lane < count; ++lane) {
-                     const Ray& ray = rays[index ? index[lane] : std::uint32_t(lane)];
+                     const Ray& ray = rays[index[lane]];
                      const float values[kRayFields] = {
                          ray.origin.x,    ray.origin.y,    ray.origin.z, ray.direction.x,
                          ray.direction.y, ray.direction.z, ray.tmin,     ray.tmax};

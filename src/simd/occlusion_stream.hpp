@@ -293,11 +293,9 @@ class OcclusionStream {
     chunk.slots = L::select_int(present, L::load_int_unaligned(slot), L::broadcast_int(0));
     chunk.bound = L::gather(bound_.data(), chunk.slots);
     chunk.open = L::mask_and(present, L::less(L::broadcast(-kInfinity), chunk.bound));
-    const float* rows[W];
-    for (int k = 0; k < lanes; ++k) rows[k] = &record_[8 * std::size_t(slot[k])];
-    for (int k = lanes; k < W; ++k) rows[k] = rows[lanes - 1];
     F fields[8];
-    L::load_transposed(rows, fields);
+    load_rows_transposed<L>(
+        lanes, [&](int k) { return &record_[8 * std::size_t(slot[k])]; }, fields);
     for (int a = 0; a < 3; ++a) {
       chunk.rays.origin[a] = fields[a];
       chunk.rays.shear[a] = fields[3 + a];

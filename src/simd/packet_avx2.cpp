@@ -25,7 +25,7 @@ namespace bihrt::simd {
 #define BIHRT_INSTANTIATE_AVX2(Nodes, Triangles) \
   BIHRT_INSTANTIATE_PACKET_KERNELS_FOR(Lanes8, Nodes, Triangles)
 BIHRT_FOR_EACH_TRACED_TREE(BIHRT_INSTANTIATE_AVX2)
-template void ray_fields<Lanes8>(const Ray*, const std::uint32_t*, int,
+template void ray_fields<Lanes8>(std::span<const Ray>, const std::uint32_t*, int,
                                  float* const (&)[kRayFields]);
 
 }  // namespace bihrt::simd

@@ -25,7 +25,7 @@ namespace bihrt::simd {
 #define BIHRT_INSTANTIATE_AVX512(Nodes, Triangles) \
   BIHRT_INSTANTIATE_PACKET_KERNELS_FOR(Lanes16, Nodes, Triangles)
 BIHRT_FOR_EACH_TRACED_TREE(BIHRT_INSTANTIATE_AVX512)
-template void ray_fields<Lanes16>(const Ray*, const std::uint32_t*, int,
+template void ray_fields<Lanes16>(std::span<const Ray>, const std::uint32_t*, int,
                                   float* const (&)[kRayFields]);
 
 }  // namespace bihrt::simd

@@ -59,7 +59,7 @@ void occluded_packets(const StillPart& still, const Nodes& nodes, const BBox& bo
                       std::span<std::uint8_t> occluded);
 
 template <class L>
-void ray_fields(const Ray* rays, const std::uint32_t* index, int count,
+void ray_fields(std::span<const Ray> rays, const std::uint32_t* index, int count,
                 float* const (&fields)[kRayFields]);
 
 }  // namespace bihrt::simd

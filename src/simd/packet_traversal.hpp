@@ -83,6 +83,17 @@ struct LaneTriage {
   // the tree's box.
 };
 
+/// The first eight floats of the rows row_of(0) .. row_of(count - 1), for 1 <= count <= W, in
+/// lanes by L::load_transposed: out[f] lane k holds float f of row k, and the lanes past count
+/// repeat the last row.
+template <class L, class RowOf>
+void load_rows_transposed(int count, RowOf&& row_of, typename L::Float (&out)[8]) {
+  const float* row[L::kWidth];
+  for (int k = 0; k < count; ++k) row[k] = row_of(k);
+  for (int k = count; k < L::kWidth; ++k) row[k] = row[count - 1];
+  L::load_transposed(row, out);
+}
+
 /// Up to W rays of a batch gathered into lanes: lane k holds rays[index[k]] for k < count;
 /// the lanes past count repeat the last ray and take no part.
 template <class L>
@@ -100,11 +111,9 @@ struct GatheredRays {
                   offsetof(Ray, direction) == 3 * sizeof(float) &&
                   offsetof(Ray, tmin) == 6 * sizeof(float) &&
                   offsetof(Ray, tmax) == 7 * sizeof(float));
-    const float* row[W];
-    for (int lane = 0; lane < count; ++lane) row[lane] = &rays[index[lane]].origin.x;
-    for (int lane = count; lane < W; ++lane) row[lane] = row[count - 1];
     F fields[8];
-    L::load_transposed(row, fields);
+    load_rows_transposed<L>(
+        count, [&](int lane) { return &rays[index[lane]].origin.x; }, fields);
     for (int a = 0; a < 3; ++a) {
       origin[a] = fields[a];
       direction[a] = fields[3 + a];
@@ -123,20 +132,17 @@ struct GatheredRays {
   }
 };
 
-/// ray_fields.hpp's ray_fields() on lanes L: W rays at a time, by the same transposes as
-/// GatheredRays.
+/// ray_fields.hpp's ray_fields() on lanes L: W rays at a time, gathered as a packet's are.
 template <class L>
-void ray_fields(const Ray* rays, const std::uint32_t* index, int count,
+void ray_fields(std::span<const Ray> rays, const std::uint32_t* index, int count,
                 float* const (&fields)[kRayFields]) {
   constexpr int W = L::kWidth;
   for (int first = 0; first < count; first += W) {
     const int n = std::min(W, count - first);
-    const float* row[W];
-    for (int lane = 0; lane < n; ++lane)
-      row[lane] = &rays[index ? index[first + lane] : std::uint32_t(first + lane)].origin.x;
-    for (int lane = n; lane < W; ++lane) row[lane] = row[n - 1];
-    typename L::Float lanes[kRayFields];
-    L::load_transposed(row, lanes);
+    const GatheredRays<L> gathered(rays, index + first, n);
+    const typename L::Float lanes[kRayFields] = {
+        gathered.origin[0],    gathered.origin[1],    gathered.origin[2], gathered.direction[0],
+        gathered.direction[1], gathered.direction[2], gathered.tmin,      gathered.tmax};
     if (n == W) {
       for (int f = 0; f < kRayFields; ++f) L::store_unaligned(fields[f] + first, lanes[f]);
       continue;
@@ -406,15 +412,11 @@ struct LeafLanes {
     static_assert(sizeof(TriangleVertices) == 9 * sizeof(float) &&
                   std::is_standard_layout_v<TriangleVertices> && sizeof(Vec3) == 3 * sizeof(float));
     const TriangleVertices* tri = triangles.vertices.data() + first;
-    const float* row[L::kWidth];
-    alignas(64) float last[L::kWidth] = {};
-    for (int k = 0; k < count; ++k) {
-      row[k] = &tri[k].a.x;
-      last[k] = tri[k].c.z;
-    }
-    for (int k = count; k < L::kWidth; ++k) row[k] = row[count - 1];
     F fields[8];
-    L::load_transposed(row, fields);
+    load_rows_transposed<L>(
+        count, [&](int k) { return &tri[k].a.x; }, fields);
+    alignas(64) float last[L::kWidth] = {};
+    for (int k = 0; k < count; ++k) last[k] = tri[k].c.z;
     for (int f = 0; f < 8; ++f) coordinates[f / 3][f % 3] = fields[f];
     coordinates[2][2] = L::load(last);
   }

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 
 #include "bihrt/ray.hpp"
 
@@ -15,9 +16,9 @@ inline constexpr int kRayFields = 8;
 /// The most rays one ray_fields() call takes (Embree's widest packet).
 inline constexpr int kMaxRayFieldLanes = 16;
 
-/// fields[f][k] = field f of ray rays[index[k]] (of rays[k] if `index` is null), for k below
-/// `count` (at most kMaxRayFieldLanes), on the path active_isa() names.
-void ray_fields(const Ray* rays, const std::uint32_t* index, int count,
+/// fields[f][k] = field f of ray rays[index[k]], for k below `count` (at most
+/// kMaxRayFieldLanes), on the path active_isa() names.
+void ray_fields(std::span<const Ray> rays, const std::uint32_t* index, int count,
                 float* const (&fields)[kRayFields]);
 
 }  // namespace bihrt::simd
